@@ -23,7 +23,7 @@ use quicksand_report::codec::{CodecError, Decoder, Encoder};
 use crate::coupling::{GrainForce, GrainLu, MassLedger};
 use crate::step::CoupledSystem;
 
-const TAG: &str = "quicksand-coupling/CoupledSystem/2";
+const TAG: &str = "quicksand-coupling/CoupledSystem/3";
 
 fn put_forces(enc: &mut Encoder, v: &[GrainForce]) {
     enc.put_usize(v.len());
@@ -80,6 +80,8 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         for v in [&c.exchange, &c.shan_chen, &c.node_changes, &c.total] {
             put_forces(enc, v);
         }
+        enc.put_vec3s(&self.prev_motion.0);
+        enc.put_vec3s(&self.prev_motion.1);
         let l = &c.ledger;
         enc.put_f64(l.initial);
         enc.put_f64(l.covered);
@@ -123,6 +125,10 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         let shan_chen = get_forces(dec, n)?;
         let node_changes = get_forces(dec, n)?;
         let total = get_forces(dec, n)?;
+        let prev_v = dec.get_vec3s()?;
+        let prev_w = dec.get_vec3s()?;
+        CodecError::check_eq("previous grain velocities", prev_v.len(), n)?;
+        CodecError::check_eq("previous grain angular velocities", prev_w.len(), n)?;
         let ledger = MassLedger {
             initial: dec.get_f64()?,
             covered: dec.get_f64()?,
@@ -153,7 +159,9 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         c.shan_chen = shan_chen;
         c.node_changes = node_changes;
         c.total = total;
+        c.drag = vec![[0.0; 2]; n];
         c.ledger = ledger;
+        self.prev_motion = (prev_v, prev_w);
         self.grains = grains;
         self.steps = steps;
         Ok(())

@@ -69,6 +69,25 @@ pub struct CouplingParams {
     /// kinetic (c_s² ρ) and interaction parts are each ~20× the total pressure, this
     /// made touching light grains unstable. `None`: no subtraction (Ladd's plain sum).
     pub reference_density: Option<f64>,
+    /// Whether the DEM applies the isotropic drag of the Ladd term implicitly (Ladd &
+    /// Verberg 2001; see [`momentum_exchange`]): over the N_sub sub-steps the grain feels
+    /// F + ζ_t (v₀ − v) instead of the F computed at the step's start velocity v₀ — the
+    /// same force while the grain keeps its velocity, and a stable one when ζ_t δt/m is of
+    /// order one. Momentum is then conserved only up to ζ_t (v₀ − v̄) δt per step, so the
+    /// conservation tests turn it off. Default on.
+    pub implicit_drag: bool,
+    /// Added-mass stabilisation (the "virtual mass" of Schwarz, Kempe & Fröhlich 2015,
+    /// J. Comput. Phys. 281, 591, doi:10.1016/j.jcp.2014.10.039): each grain's inertia is
+    /// raised by m_v = C_v ρ_f V (and I_v = C_v · 2/5 ρ_f V R²) and the force
+    /// m_v a_prev — a_prev its mean acceleration over the previous LBM step — is added,
+    /// so the dynamics are unchanged while the grain accelerates steadily, to O(δt ȧ).
+    /// The explicit exchange answers a grain's velocity change within one step, as an
+    /// added mass m_a would, and the step-to-step update amplifies the sign-alternating
+    /// mode by m_a/m (unstable above 1, for any δt: the classic added-mass instability
+    /// of partitioned fluid–structure coupling); with m_v the factor is
+    /// (m_a − m_v)/(m + m_v). Grains caged by neighbours a few nodes apart have m_a of
+    /// order m; C_v is this coefficient. 0: off.
+    pub virtual_mass_coefficient: f64,
 }
 
 impl Default for CouplingParams {
@@ -77,6 +96,8 @@ impl Default for CouplingParams {
             rule: MomentumRule::Ladd,
             fallback_density: 1.0,
             reference_density: None,
+            implicit_drag: true,
+            virtual_mass_coefficient: 0.0,
         }
     }
 }
@@ -104,6 +125,8 @@ pub struct FluidGrainCoupling {
     /// Per grain, the densities of its boundary nodes.
     pub(crate) boundary_rho: Vec<Vec<f64>>,
     pub(crate) exchange: Vec<GrainForce>,
+    /// Per grain, the isotropic Ladd drag [ζ_t, ζ_r] of the last step (lattice units).
+    pub(crate) drag: Vec<[f64; 2]>,
     pub(crate) shan_chen: Vec<GrainForce>,
     pub(crate) node_changes: Vec<GrainForce>,
     pub(crate) total: Vec<GrainForce>,
@@ -120,6 +143,14 @@ impl FluidGrainCoupling {
         grains: &[GrainLu],
         params: CouplingParams,
     ) -> Result<Self, CouplingError> {
+        if !(params.virtual_mass_coefficient.is_finite() && params.virtual_mass_coefficient >= 0.0)
+        {
+            return Err(CouplingError::invalid(
+                "virtual_mass_coefficient",
+                params.virtual_mass_coefficient,
+                "finite and ≥ 0",
+            ));
+        }
         if !(params.fallback_density.is_finite() && params.fallback_density > 0.0) {
             return Err(CouplingError::invalid(
                 "fallback_density",
@@ -141,6 +172,7 @@ impl FluidGrainCoupling {
             boundary: vec![Vec::new(); n],
             boundary_rho: vec![Vec::new(); n],
             exchange: vec![GrainForce::default(); n],
+            drag: vec![[0.0; 2]; n],
             shan_chen: vec![GrainForce::default(); n],
             node_changes: vec![GrainForce::default(); n],
             total: vec![GrainForce::default(); n],
@@ -195,6 +227,12 @@ impl FluidGrainCoupling {
     /// The momentum-exchange part of the last step.
     pub fn exchange_forces(&self) -> &[GrainForce] {
         &self.exchange
+    }
+
+    /// The isotropic Ladd drag [ζ_t, ζ_r] of each grain at the last step, lattice units
+    /// (force per lattice velocity, torque per radian per step).
+    pub fn drag(&self) -> &[[f64; 2]] {
+        &self.drag
     }
 
     /// The Shan–Chen (fluid–solid) part of the last step.
@@ -298,18 +336,20 @@ impl FluidGrainCoupling {
             .par_iter_mut()
             .zip(self.boundary_rho.par_iter_mut())
             .zip(self.exchange.par_iter_mut())
+            .zip(self.drag.par_iter_mut())
             .enumerate()
-            .for_each(|(p, ((boundary, rho), out))| {
+            .for_each(|(p, (((boundary, rho), out), drag))| {
                 let body = first + p as u32;
                 collect_boundary::<L>(&grid, owner, body, &grains[p], map.owned(p), boundary);
                 let m = &bodies[body as usize];
-                let (fo, to) = momentum_exchange::force_torque::<L, T>(
+                let x = momentum_exchange::force_torque::<L, T>(
                     &grid, f, m, boundary, rule, rho, rho_ref,
                 );
                 *out = GrainForce {
-                    force: fo,
-                    torque: to,
+                    force: x.force,
+                    torque: x.torque,
                 };
+                *drag = x.drag;
             });
     }
 

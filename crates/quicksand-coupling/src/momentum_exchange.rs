@@ -13,6 +13,17 @@
 //! doi:10.1103/PhysRevE.89.041301): ΔP = (e_i − u_b) f*_i − (e_ī − u_b) f_ī, which removes
 //! the spurious force a moving grain feels in a uniform flow; it no longer equals the
 //! bounce-back's transfer exactly (the difference is −u_b (f*_i − f_ī)).
+//!
+//! # The drag of the Ladd term
+//!
+//! The exchange is linear in the body motion: ΔP_i = e_i (2 f*_i − 2 w_i ρ_ref) − c_i e_i
+//! (e_i·u_b), c_i = 2 w_i ρ(x)/c_s². Summed over the links it is F = F₀ − ζ_tt v − ζ_tr ω,
+//! T = T₀ − ζ_rt v − ζ_rr ω with the 6×6 positive semi-definite matrix Σ c_i a_i a_iᵀ,
+//! a_i = (e_i, r × e_i). [`force_torque`] also returns its isotropic parts ζ_t = tr ζ_tt/3
+//! and ζ_r = tr ζ_rr/3, which the coupling hands to the DEM to apply implicitly (Ladd &
+//! Verberg 2001, J. Stat. Phys. 104, 1191, doi:10.1023/A:1010414013942, §4.3: with the
+//! explicit update a grain whose ζ δt/m is of order one — light grains a few nodes across —
+//! oscillates with growing amplitude).
 
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::lattice::{CS2, Q_MAX};
@@ -253,8 +264,19 @@ pub fn boundary_density<L: Lattice, T: Real>(
     }
 }
 
-/// Force and torque (about the body's centre) from the boundary nodes of one grain;
-/// `rho` is scratch for their densities.
+/// The momentum exchange with one grain: force and torque (about its centre) and the
+/// isotropic drag of the Ladd term, lattice units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Exchange {
+    pub force: [f64; 3],
+    pub torque: [f64; 3],
+    /// ζ_t = tr ζ_tt/3 (force per unit velocity) and ζ_r = tr ζ_rr/3 (torque per unit
+    /// angular velocity), see the module documentation.
+    pub drag: [f64; 2],
+}
+
+/// Force, torque and drag from the boundary nodes of one grain; `rho` is scratch for
+/// their densities.
 pub fn force_torque<L: Lattice, T: Real>(
     grid: &Grid,
     f: &[T],
@@ -263,20 +285,19 @@ pub fn force_torque<L: Lattice, T: Real>(
     rule: MomentumRule,
     rho: &mut Vec<f64>,
     rho_ref: f64,
-) -> ([f64; 3], [f64; 3]) {
+) -> Exchange {
     let n = grid.n();
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let mut force = [0.0; 3];
     let mut torque = [0.0; 3];
+    let mut drag = [0.0; 2];
     // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     let spinning = body.omega != [0.0; 3];
-    if moving {
-        boundary_density::<L, T>(grid, f, nodes, rho);
-    }
+    boundary_density::<L, T>(grid, f, nodes, rho);
     for (j, &b) in nodes.iter().enumerate() {
         let x = b.fluid as usize;
-        let rho = if moving { rho[j] } else { 0.0 };
+        let rho = rho[j];
         for i in b.links() {
             let e = L::E[i];
             let fi = f[i * n + x].to_f64();
@@ -315,7 +336,16 @@ pub fn force_torque<L: Lattice, T: Real>(
                 force[c] += dp[c];
                 torque[c] += t[c];
             }
+            let ci = 2.0 * L::W[i] * rho / CS2;
+            let ee = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) as f64;
+            let re = cross(r, e.map(|c| c as f64));
+            drag[0] += ci * ee;
+            drag[1] += ci * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
         }
     }
-    (force, torque)
+    Exchange {
+        force,
+        torque,
+        drag: drag.map(|d| d / 3.0),
+    }
 }

@@ -64,6 +64,9 @@ pub struct CoupledSystem<L: Lattice, T: Real> {
     n_sub: usize,
     pub(crate) grains: Vec<GrainLu>,
     pub(crate) steps: u64,
+    /// Grain velocities and angular velocities (model units) at the start of the previous
+    /// LBM step, for the added-mass stabilisation.
+    pub(crate) prev_motion: subcycle::GrainMotions,
 }
 
 impl<L: Lattice, T: Real> CoupledSystem<L, T> {
@@ -105,6 +108,19 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         }
         let grains = Self::grains_lu_of(&dem, &units, &frame);
         let coupling = FluidGrainCoupling::new(&mut fluid, &grains, params)?;
+        let mut dem = dem;
+        if params.virtual_mass_coefficient > 0.0 {
+            let rho_f = units.density_to_kg_m3(rho_liquid_lattice);
+            let p = dem.particles();
+            let mv: Vec<[f64; 2]> = (0..p.len())
+                .map(|i| {
+                    let m = params.virtual_mass_coefficient * rho_f * p.volume(i);
+                    [m, 0.4 * m * p.radius[i] * p.radius[i]]
+                })
+                .collect();
+            dem.set_virtual_mass(&mv)?;
+        }
+        let prev_motion = (dem.particles().v.clone(), dem.particles().w.clone());
         Ok(Self {
             fluid,
             dem,
@@ -115,6 +131,7 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
             n_sub,
             grains,
             steps: 0,
+            prev_motion,
         })
     }
 
@@ -152,8 +169,23 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
             .coupling
             .advance(&mut self.fluid, &self.grains, with_moments)?;
         let forces = forces.to_vec();
+        let drag = self
+            .coupling
+            .params
+            .implicit_drag
+            .then(|| self.coupling.drag().to_vec());
         let r = timed(&mut dem_time, || {
-            subcycle::run(&mut self.dem, &self.units, &forces, self.n_sub)
+            let p = self.dem.particles();
+            let now = (p.v.clone(), p.w.clone());
+            let prev = std::mem::replace(&mut self.prev_motion, now);
+            subcycle::run(
+                &mut self.dem,
+                &self.units,
+                &forces,
+                drag.as_deref(),
+                Some(&prev),
+                self.n_sub,
+            )
         });
         self.coupling.times_mut().dem += dem_time;
         r?;

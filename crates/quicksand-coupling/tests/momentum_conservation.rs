@@ -76,7 +76,11 @@ fn closed_box(shan_chen: bool) -> CoupledSystem<D3Q15, f64> {
         LatticeFrame::default(),
         FluidGravity::Off,
         rho_l,
-        CouplingParams::default(),
+        // The implicit drag trades exact conservation for stability (CouplingParams).
+        CouplingParams {
+            implicit_drag: false,
+            ..CouplingParams::default()
+        },
     )
     .unwrap()
 }

@@ -3,7 +3,9 @@
 //! and v(t+δt/2); v(t+δt) = v(t+δt/2) + δt/2 a(t+δt). The same for ω with I = 2/5 m R²
 //! (spheres: no gyroscopic term).
 //!
-//! a = (F_contact + F_ext)/m + g (1 − ρ_f/ρ_s): buoyant weight, full inertia.
+//! a = (F_contact + F_ext − ζ v)/m + g (1 − ρ_f/ρ_s): buoyant weight, full inertia. The
+//! linear drag ζ of the external slot ([`Particles::drag`]) is implicit in each half kick:
+//! v' = (v + h a_rest)/(1 + h ζ/m), h = δt/2 — exact multiplication by 1 when ζ = 0.
 
 use rayon::prelude::*;
 
@@ -16,6 +18,21 @@ pub(crate) struct Inverse {
     pub inv_inertia: Vec<f64>,
     /// 1 − ρ_f/ρ_s: the weight as a fraction of m g.
     pub weight_factor: Vec<f64>,
+}
+
+impl Inverse {
+    /// Appends grain i's constants: 1/(m + m_v), 1/(I + I_v) and the weight
+    /// (1 − ρ_f/ρ_s) m/(m + m_v) as a fraction of (m + m_v) g.
+    pub(crate) fn push(&mut self, p: &Particles, i: usize, rho_f: f64) {
+        let [mv, iv] = p.virtual_mass[i];
+        let m = p.mass[i] + mv;
+        self.inv_mass.push(1.0 / m);
+        self.inv_inertia.push(1.0 / (p.inertia[i] + iv));
+        let wf = 1.0 - rho_f / p.density[i];
+        // Exactly the old factor when m_v = 0.
+        self.weight_factor
+            .push(if mv == 0.0 { wf } else { wf * p.mass[i] / m });
+    }
 }
 
 /// Grains per parallel task.
@@ -36,7 +53,7 @@ pub(crate) fn kick_drift(
         kick_drift_only(p, inv, g, dt);
         return f64::INFINITY;
     }
-    let (f, t, fe, te) = (&p.force, &p.torque, &p.f_ext, &p.t_ext);
+    let (f, t, fe, te, dg) = (&p.force, &p.torque, &p.f_ext, &p.t_ext, &p.drag);
     p.x.par_chunks_mut(MIN_LEN)
         .zip(p.v.par_chunks_mut(MIN_LEN))
         .zip(p.w.par_chunks_mut(MIN_LEN))
@@ -46,6 +63,7 @@ pub(crate) fn kick_drift(
             let len = xs.len();
             let r = c * MIN_LEN..c * MIN_LEN + len;
             let (f, t, fe, te) = (&f[r.clone()], &t[r.clone()], &fe[r.clone()], &te[r.clone()]);
+            let dg = &dg[r.clone()];
             let (im, ii, wf) = (
                 &inv.inv_mass[r.clone()],
                 &inv.inv_inertia[r.clone()],
@@ -56,10 +74,11 @@ pub(crate) fn kick_drift(
             let mut worst: f64 = 0.0;
             for q in 0..len {
                 let mut d2 = 0.0;
+                let (ct, cr) = implicit_factors(dg[q], im[q], ii[q], h);
                 for d in 0..3 {
-                    vs[q][d] += h * ((f[q][d] + fe[q][d]) * im[q] + g[d] * wf[q]);
+                    vs[q][d] = (vs[q][d] + h * ((f[q][d] + fe[q][d]) * im[q] + g[d] * wf[q])) * ct;
                     xs[q][d] += dt * vs[q][d];
-                    ws[q][d] += h * (t[q][d] + te[q][d]) * ii[q];
+                    ws[q][d] = (ws[q][d] + h * (t[q][d] + te[q][d]) * ii[q]) * cr;
                     // Positions are wrapped only at a rebuild: this is the true displacement.
                     let s = xs[q][d] - xb[q][d];
                     d2 += s * s;
@@ -78,7 +97,7 @@ pub(crate) fn kick_drift(
 
 fn kick_drift_only(p: &mut Particles, inv: &Inverse, g: [f64; 3], dt: f64) {
     let h = 0.5 * dt;
-    let (f, t, fe, te) = (&p.force, &p.torque, &p.f_ext, &p.t_ext);
+    let (f, t, fe, te, dg) = (&p.force, &p.torque, &p.f_ext, &p.t_ext, &p.drag);
     p.x.par_iter_mut()
         .zip(p.v.par_iter_mut())
         .zip(p.w.par_iter_mut())
@@ -88,10 +107,11 @@ fn kick_drift_only(p: &mut Particles, inv: &Inverse, g: [f64; 3], dt: f64) {
             let im = inv.inv_mass[i];
             let ii = inv.inv_inertia[i];
             let wf = inv.weight_factor[i];
+            let (ct, cr) = implicit_factors(dg[i], im, ii, h);
             for d in 0..3 {
-                v[d] += h * ((f[i][d] + fe[i][d]) * im + g[d] * wf);
+                v[d] = (v[d] + h * ((f[i][d] + fe[i][d]) * im + g[d] * wf)) * ct;
                 x[d] += dt * v[d];
-                w[d] += h * (t[i][d] + te[i][d]) * ii;
+                w[d] = (w[d] + h * (t[i][d] + te[i][d]) * ii) * cr;
             }
         });
 }
@@ -106,14 +126,25 @@ pub(crate) fn kick_one(
     t: [f64; 3],
     fe: [f64; 3],
     te: [f64; 3],
+    drag: [f64; 2],
     im: f64,
     ii: f64,
     wf: f64,
     g: [f64; 3],
     h: f64,
 ) {
+    let (ct, cr) = implicit_factors(drag, im, ii, h);
     for d in 0..3 {
-        v[d] += h * ((f[d] + fe[d]) * im + g[d] * wf);
-        w[d] += h * (t[d] + te[d]) * ii;
+        v[d] = (v[d] + h * ((f[d] + fe[d]) * im + g[d] * wf)) * ct;
+        w[d] = (w[d] + h * (t[d] + te[d]) * ii) * cr;
     }
+}
+
+/// The backward-Euler factors 1/(1 + h ζ/m) and 1/(1 + h ζ_r/I) of a half kick.
+#[inline(always)]
+fn implicit_factors(drag: [f64; 2], im: f64, ii: f64, h: f64) -> (f64, f64) {
+    (
+        1.0 / (1.0 + h * drag[0] * im),
+        1.0 / (1.0 + h * drag[1] * ii),
+    )
 }

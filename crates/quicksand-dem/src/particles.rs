@@ -28,6 +28,17 @@ pub struct Particles {
     pub f_ext: Vec<[f64; 3]>,
     /// External torque, N·m.
     pub t_ext: Vec<[f64; 3]>,
+    /// Linear drag of the external slot, applied implicitly: the external force and torque
+    /// are `f_ext − drag[0]·v` and `t_ext − drag[1]·ω`, with v and ω taken at the end of
+    /// each half kick (backward Euler), so a stiff drag (ζ δt/m ≫ 1) cannot make the
+    /// integration unstable. Units kg/s and kg·m²/s; zero (no drag) by default.
+    pub drag: Vec<[f64; 2]>,
+    /// Virtual mass m_v and inertia I_v (kg, kg·m²) added to the inertia that resists
+    /// every force: the grain accelerates as (m + m_v) dv/dt = ΣF, with its weight still
+    /// m g (1 − ρ_f/ρ_s). The coupling uses it for the added-mass stabilisation of the
+    /// explicit fluid force and supplies the compensating force m_v a_prev through the
+    /// external slot. Zero by default.
+    pub virtual_mass: Vec<[f64; 2]>,
     /// Radii, m.
     pub radius: Vec<f64>,
     /// Solid density ρ_s, kg/m³.
@@ -84,6 +95,8 @@ impl Particles {
         self.torque.push([0.0; 3]);
         self.f_ext.push([0.0; 3]);
         self.t_ext.push([0.0; 3]);
+        self.drag.push([0.0; 2]);
+        self.virtual_mass.push([0.0; 2]);
         self.radius.push(radius_m);
         self.density.push(density_kg_m3);
         self.mass.push(m);

@@ -149,6 +149,9 @@ pub struct Dem {
     forces_valid: bool,
 }
 
+/// The external force, torque and drag slots of every grain, for bulk writes.
+pub type ExternalSlots<'a> = (&'a mut [[f64; 3]], &'a mut [[f64; 3]], &'a mut [[f64; 2]]);
+
 impl Dem {
     /// Validates everything and builds the neighbour list. Fails on bad parameters, a time
     /// step above the critical one, or a periodic box too small for the grains.
@@ -197,9 +200,7 @@ impl Dem {
                     allowed: "below the grain density ρ_s (grains would float)",
                 });
             }
-            inv.inv_mass.push(1.0 / particles.mass[i]);
-            inv.inv_inertia.push(1.0 / particles.inertia[i]);
-            inv.weight_factor.push(1.0 - rho_f / particles.density[i]);
+            inv.push(&particles, i, rho_f);
         }
         let wall_stride = walls.len().max(1);
         let state = DemState {
@@ -332,11 +333,50 @@ impl Dem {
         (&mut p.f_ext, &mut p.t_ext)
     }
 
+    /// Sets the virtual mass and inertia of every grain ([`Particles::virtual_mass`]),
+    /// kg and kg·m², each finite and ≥ 0.
+    pub fn set_virtual_mass(&mut self, mv: &[[f64; 2]]) -> Result<(), DemError> {
+        let n = self.len();
+        if mv.len() != n {
+            return Err(DemError::BadIndex {
+                what: "virtual mass (one per grain)",
+                index: mv.len(),
+                len: n,
+            });
+        }
+        for m in mv.iter().flatten() {
+            if !(m.is_finite() && *m >= 0.0) {
+                return Err(DemError::OutOfRange {
+                    name: "virtual mass",
+                    value: *m,
+                    allowed: "finite and ≥ 0",
+                });
+            }
+        }
+        self.state.particles.virtual_mass.copy_from_slice(mv);
+        let rho_f = self.params.buoyancy_fluid_density_kg_m3;
+        let mut inv = Inverse::default();
+        for i in 0..n {
+            inv.push(&self.state.particles, i, rho_f);
+        }
+        self.inv = inv;
+        Ok(())
+    }
+
+    /// The external slots with their implicit linear drag ([`Particles::drag`]).
+    pub fn external_with_drag_mut(
+        &mut self,
+    ) -> ExternalSlots<'_> {
+        let p = &mut self.state.particles;
+        (&mut p.f_ext, &mut p.t_ext, &mut p.drag)
+    }
+
     /// Zeroes the external forces and torques.
     pub fn clear_external(&mut self) {
         let p = &mut self.state.particles;
         p.f_ext.iter_mut().for_each(|f| *f = [0.0; 3]);
         p.t_ext.iter_mut().for_each(|f| *f = [0.0; 3]);
+        p.drag.iter_mut().for_each(|d| *d = [0.0; 2]);
     }
 
     /// Advances `n` steps with the external forces held constant. Bit-identical to `n`
@@ -485,7 +525,7 @@ impl Dem {
         let nw = walls.len();
         let stride = self.wall_stride;
         let inv = &self.inv;
-        let (fe, te) = (&p.f_ext, &p.t_ext);
+        let (fe, te, dg) = (&p.f_ext, &p.t_ext, &p.drag);
         let gvec = self.params.gravity_m_s2;
         let h = 0.5 * dt;
         const CH: usize = 256;
@@ -510,7 +550,7 @@ impl Dem {
                     &xb[..0]
                 };
                 let mut worst: f64 = 0.0;
-                let (fec, tec) = (&fe[rg.clone()], &te[rg.clone()]);
+                let (fec, tec, dgc) = (&fe[rg.clone()], &te[rg.clone()], &dg[rg.clone()]);
                 let (imc, iic, wfc) = (
                     &inv.inv_mass[rg.clone()],
                     &inv.inv_inertia[rg.clone()],
@@ -566,14 +606,14 @@ impl Dem {
                     *t = ta;
                     if kick != Kick::None {
                         integrate::kick_one(
-                            vi, wi, fa, ta, fec[q], tec[q], imc[q], iic[q], wfc[q], gvec, h,
+                            vi, wi, fa, ta, fec[q], tec[q], dgc[q], imc[q], iic[q], wfc[q], gvec, h,
                         );
                     }
                     if kick == Kick::HalfThenNext {
                         // The next step's half kick (same forces) and drift, and the
                         // rebuild check, without another pass over the grains.
                         integrate::kick_one(
-                            vi, wi, fa, ta, fec[q], tec[q], imc[q], iic[q], wfc[q], gvec, h,
+                            vi, wi, fa, ta, fec[q], tec[q], dgc[q], imc[q], iic[q], wfc[q], gvec, h,
                         );
                         let mut d2 = 0.0;
                         for d in 0..3 {

@@ -20,7 +20,7 @@ use crate::neighbor::{self, PairHistory};
 use crate::particles::Particles;
 use crate::wall::Wall;
 
-const TAG: &str = "quicksand-dem/Dem/1";
+const TAG: &str = "quicksand-dem/Dem/2";
 
 impl Dem {
     /// Appends the solver's state to `enc`.
@@ -38,6 +38,14 @@ impl Dem {
         for v in [&p.radius, &p.density, &p.mass, &p.inertia] {
             enc.put_f64s(v);
         }
+        enc.put_f64s(&p.drag.iter().flatten().copied().collect::<Vec<f64>>());
+        enc.put_f64s(
+            &p.virtual_mass
+                .iter()
+                .flatten()
+                .copied()
+                .collect::<Vec<f64>>(),
+        );
         enc.put_usize(s.walls.len());
         for w in &s.walls {
             enc.put_vec3(w.point);
@@ -88,8 +96,14 @@ impl Dem {
         for _ in 0..4 {
             scal.push(dec.get_f64s()?);
         }
+        let drag = dec.get_f64s()?;
+        let virtual_mass = dec.get_f64s()?;
         let n = id.len();
-        if vec3.iter().any(|v| v.len() != n) || scal.iter().any(|v| v.len() != n) {
+        if vec3.iter().any(|v| v.len() != n)
+            || scal.iter().any(|v| v.len() != n)
+            || drag.len() != 2 * n
+            || virtual_mass.len() != 2 * n
+        {
             return Err(CodecError::invalid(
                 "grains",
                 format!("arrays of unequal length (ids: {n})"),
@@ -112,6 +126,8 @@ impl Dem {
             density: next1(),
             mass: next1(),
             inertia: next1(),
+            drag: drag.chunks_exact(2).map(|d| [d[0], d[1]]).collect(),
+            virtual_mass: virtual_mass.chunks_exact(2).map(|d| [d[0], d[1]]).collect(),
         };
         let nw = dec.get_len("walls", 72)?;
         let mut walls = Vec::with_capacity(nw);

@@ -135,6 +135,8 @@ pub fn paper(s: f64) -> Config {
         coupling: Coupling {
             dem_substeps: 0,
             galilean_correction: false,
+            implicit_drag: true,
+            virtual_mass_coefficient: 1.0,
         },
         probes: Probes {
             depths_m_prototype: vec![0.6, 2.7, 4.8],

@@ -211,6 +211,11 @@ pub struct Coupling {
     pub dem_substeps: usize,
     /// Galilean-invariant momentum exchange (Wen et al. 2014) instead of Ladd's.
     pub galilean_correction: bool,
+    /// The Ladd term's drag applied implicitly in the DEM (Ladd & Verberg 2001), which
+    /// keeps light grains a few nodes across stable.
+    pub implicit_drag: bool,
+    /// Added-mass stabilisation coefficient C_v (virtual mass C_v ρ_f V per grain).
+    pub virtual_mass_coefficient: f64,
 }
 
 /// Measurement slabs.
@@ -548,6 +553,15 @@ impl Config {
                 self.coupling.dem_substeps,
                 "0 (auto) to 100000",
                 "sub-steps per LBM step",
+            ));
+        }
+        let cv = self.coupling.virtual_mass_coefficient;
+        if !(cv.is_finite() && (0.0..=10.0).contains(&cv)) {
+            return Err(invalid(
+                "coupling.virtual_mass_coefficient",
+                cv,
+                "0 to 10",
+                "added-mass stabilisation C_v, in displaced fluid masses",
             ));
         }
         let p = &self.probes;

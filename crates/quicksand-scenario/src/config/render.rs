@@ -164,6 +164,14 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
         "Galilean-invariant momentum exchange (Wen et al. 2014)",
     ),
     (
+        "coupling.virtual_mass_coefficient",
+        "added-mass stabilisation C_v (Schwarz et al. 2015): each grain's inertia is raised by C_v ρ_f V and the force C_v ρ_f V a_prev added; 0 = off (the explicit coupling, unstable for grains caged a few nodes apart)",
+    ),
+    (
+        "coupling.implicit_drag",
+        "apply the momentum exchange's drag on each grain implicitly in the DEM (Ladd & Verberg 2001); off: the explicit force, unstable for light grains a few nodes across",
+    ),
+    (
         "probes",
         "measurement slabs (paper §4): pore pressure, stresses, strain, saturation, ...",
     ),

@@ -212,6 +212,8 @@ pub(crate) fn coupled<L: Lattice, T: Real>(
             rule,
             fallback_density: fs.rho_liquid,
             reference_density: Some(fs.rho_liquid),
+            implicit_drag: cfg.coupling.implicit_drag,
+            virtual_mass_coefficient: cfg.coupling.virtual_mass_coefficient,
         },
     )?;
     Ok((sys, base))
