@@ -1,8 +1,16 @@
 //! `quicksand`: the command-line front end. It parses flags, validates them into the
 //! objects the libraries need, runs, and prints. All physics lives in the library crates.
 //!
-//! Exit codes: 0 success (a verify case within tolerance); 1 a verify case outside its
-//! tolerance; 2 bad input or a failure (the message names the cause).
+//! Exit codes:
+//! - 0: success (a verify case within tolerance);
+//! - 1: a verify case outside its tolerance;
+//! - 2: bad input or a failure (the message names the cause);
+//! - 3: `run` stopped by SIGINT/SIGTERM (Ctrl-C) after finishing its step, with a
+//!   checkpoint written and outputs flushed: continue with `quicksand run --resume DIR`
+//!   (a second signal exits at once with 130, without a checkpoint);
+//! - 4: `run` stopped because the simulation became unstable (NaN, negative density, Mach
+//!   above `run.mach_limit`, grains leaving the box, runaway kinetic energy); the message
+//!   names the step, time, place and quantity, and the last good checkpoint is kept.
 
 mod cli;
 
@@ -29,16 +37,23 @@ enum Command {
         /// Built-in study name or TOML file.
         name: Option<String>,
     },
-    /// Run one scenario.
+    /// Run one scenario (Ctrl-C: checkpoint and exit 3; `--resume DIR` continues).
     Run {
         /// Built-in scenario name or TOML file (default: demo-s100).
+        #[arg(conflicts_with = "resume")]
         name: Option<String>,
         /// Output directory (default: runs/<name>).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         out: Option<std::path::PathBuf>,
         /// Override a key: section.key=value (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
         sets: Vec<String>,
+        /// Continue the run in DIR from its newest valid checkpoint, with DIR/config.toml.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<std::path::PathBuf>,
+        /// Stop (as on Ctrl-C: checkpoint, exit 3) once this many shaking steps are done.
+        #[arg(long, value_name = "STEPS", hide = true)]
+        stop_after_steps: Option<u64>,
     },
     /// List the built-in scenarios and studies.
     List,
@@ -103,9 +118,22 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {}", chain_message(&e));
-            ExitCode::from(2)
+            let code = exit_code(&e);
+            // A requested stop is not a failure: say what was kept and how to continue.
+            let prefix = if code == 3 { "quicksand" } else { "error" };
+            eprintln!("{prefix}: {}", chain_message(&e));
+            ExitCode::from(code)
         }
+    }
+}
+
+/// The documented exit code of an error (see the crate doc).
+fn exit_code(e: &anyhow::Error) -> u8 {
+    use quicksand_scenario::run::RunError;
+    match e.downcast_ref::<RunError>() {
+        Some(RunError::Interrupted { .. }) => 3,
+        Some(RunError::Unstable { .. }) => 4,
+        _ => 2,
     }
 }
 
@@ -127,8 +155,22 @@ fn chain_message(e: &anyhow::Error) -> String {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
-        Command::Run { name, out, sets } => {
-            cli::run::run(name.as_deref().unwrap_or("demo-s100"), out, &sets)?;
+        Command::Run {
+            name,
+            out,
+            sets,
+            resume,
+            stop_after_steps,
+        } => {
+            let target = match resume {
+                Some(dir) => cli::run::Target::Resume(dir),
+                None => cli::run::Target::New {
+                    name: name.unwrap_or_else(|| "demo-s100".into()),
+                    out,
+                    sets,
+                },
+            };
+            cli::run::run(target, stop_after_steps)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Study { .. } => {

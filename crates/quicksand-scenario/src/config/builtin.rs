@@ -144,12 +144,15 @@ pub fn paper(s: f64) -> Config {
         output: Output {
             vtk_interval_s: 0.0,
             checkpoint_interval_s: 1.0,
+            checkpoints_kept: 2,
             figures: true,
         },
         run: Run {
             duration_s: None,
             equilibration_steps: 2000,
             threads: 0,
+            health_interval_steps: 50,
+            mach_limit: 0.5,
         },
     }
 }

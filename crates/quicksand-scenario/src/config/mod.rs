@@ -233,6 +233,8 @@ pub struct Output {
     pub vtk_interval_s: f64,
     /// Checkpoint interval, prototype s (0: only at the end).
     pub checkpoint_interval_s: f64,
+    /// Checkpoints kept in `checkpoints/` (older ones are deleted); at least 1.
+    pub checkpoints_kept: usize,
     /// Draw the figures at the end of a run.
     pub figures: bool,
 }
@@ -248,6 +250,11 @@ pub struct Run {
     pub equilibration_steps: usize,
     /// Worker threads (0: all cores).
     pub threads: usize,
+    /// Instability checks (NaN, negative density, Mach, grains leaving the box, kinetic
+    /// energy) every this many LBM steps, besides every probe sample and checkpoint.
+    pub health_interval_steps: usize,
+    /// Largest lattice Mach number |u|/c_s tolerated in the fluid before the run stops.
+    pub mach_limit: f64,
 }
 
 impl Default for Config {
@@ -592,6 +599,33 @@ impl Config {
             1e6,
             "prototype seconds (0: at the end)",
         )?;
+        if self.output.checkpoints_kept < 1 {
+            return Err(invalid(
+                "output.checkpoints_kept",
+                self.output.checkpoints_kept,
+                ">= 1",
+                "the newest checkpoint is what a resume continues from",
+            ));
+        }
+        if self.run.health_interval_steps < 1 {
+            return Err(invalid(
+                "run.health_interval_steps",
+                self.run.health_interval_steps,
+                ">= 1",
+                "LBM steps between instability checks",
+            ));
+        }
+        if !(self.run.mach_limit.is_finite()
+            && self.run.mach_limit > 0.0
+            && self.run.mach_limit <= 1.0)
+        {
+            return Err(invalid(
+                "run.mach_limit",
+                self.run.mach_limit,
+                "(0, 1]",
+                "lattice Mach number |u|/c_s; the lattice Boltzmann method needs |u| well below c_s",
+            ));
+        }
         if let Some(t) = self.run.duration_s {
             positive("run.duration_s", t, "prototype seconds of shaking")?;
         }

@@ -188,6 +188,10 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
         "output.checkpoint_interval_s",
         "checkpoint interval, prototype s (0: only at the end)",
     ),
+    (
+        "output.checkpoints_kept",
+        "checkpoints kept in checkpoints/ (>= 1; older ones are deleted, so keep 2 for a fallback)",
+    ),
     ("output.figures", "draw the figures when the run ends"),
     ("run", "the run"),
     (
@@ -199,6 +203,14 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
         "LBM steps of fluid equilibration before shaking",
     ),
     ("run.threads", "worker threads (0: all cores)"),
+    (
+        "run.health_interval_steps",
+        "instability checks (NaN, ρ ≤ 0, Mach, grains leaving the box, kinetic energy) every this many LBM steps",
+    ),
+    (
+        "run.mach_limit",
+        "largest lattice Mach number |u|/c_s before the run stops as unstable, in (0, 1]",
+    ),
 ];
 
 pub(crate) fn doc(key: &str) -> Option<&'static str> {

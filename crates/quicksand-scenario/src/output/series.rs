@@ -334,6 +334,84 @@ impl SeriesWriter {
         })
     }
 
+    /// Reopens `path` to continue a resumed run after exactly `rows` data rows (the count a
+    /// checkpoint recorded): checks the header, keeps it and the first `rows` complete rows,
+    /// cuts everything after them (rows written after the checkpoint, a torn last line) and
+    /// appends there. A file holding fewer complete rows has lost output written before the
+    /// checkpoint, so the series could not continue without a gap: that is an error.
+    pub fn resume_rows(path: &Path, columns: &[Column], rows: u64) -> Result<Self, OutputError> {
+        let expected = Self::checked_header(path, columns)?;
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && rows == 0 => {
+                return Self::create(path, columns)
+            }
+            Err(e) => return Err(OutputError::io(path, e)),
+        };
+        let lost = |found: u64| OutputError::Invalid {
+            path: path.to_path_buf(),
+            why: format!(
+                "holds {found} complete rows but the checkpoint was written after {rows}: \
+                 output from before the checkpoint is missing, so the series cannot continue \
+                 without a gap"
+            ),
+        };
+        let Some(header_end) = bytes.iter().position(|&b| b == b'\n') else {
+            return if rows == 0 {
+                Self::create(path, columns)
+            } else {
+                Err(lost(0))
+            };
+        };
+        let found = String::from_utf8_lossy(&bytes[..header_end])
+            .trim_end_matches('\r')
+            .to_string();
+        if found != expected {
+            return Err(OutputError::HeaderMismatch {
+                path: path.to_path_buf(),
+                expected,
+                found,
+            });
+        }
+        let mut keep = header_end + 1;
+        let mut last_time = None;
+        for n in 0..rows {
+            let Some(len) = bytes[keep..].iter().position(|&b| b == b'\n') else {
+                return Err(lost(n));
+            };
+            let line = String::from_utf8_lossy(&bytes[keep..keep + len]);
+            let t = line
+                .split(',')
+                .next()
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .ok_or_else(|| OutputError::Format {
+                    path: path.to_path_buf(),
+                    line: n as usize + 2,
+                    why: format!("no time in {line:?}"),
+                })?;
+            last_time = Some(t);
+            keep += len + 1;
+        }
+        let file = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| OutputError::io(path, e))?;
+        file.set_len(keep as u64)
+            .map_err(|e| OutputError::io(path, e))?;
+        drop(file);
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| OutputError::io(path, e))?;
+        Ok(SeriesWriter {
+            path: path.to_path_buf(),
+            file,
+            ncols: columns.len(),
+            last_time,
+            line: String::new(),
+        })
+    }
+
     fn checked_header(path: &Path, columns: &[Column]) -> Result<String, OutputError> {
         for c in columns {
             let bad = |s: &str| s.is_empty() || s.contains([',', '[', ']', '\n', '\r', '"']);

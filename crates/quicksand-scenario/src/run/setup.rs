@@ -3,7 +3,7 @@
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame, MomentumRule};
 use quicksand_dem::deposit::pluviation::Pluviation;
-use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Wall, G0};
+use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Particles, Wall, G0};
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::Collision;
 use quicksand_lbm::multiphase::eos::Potential;
@@ -84,18 +84,7 @@ pub(crate) fn deposit(
     let [nx, ny, nz] = cfg.domain.nodes;
     let dx = cfg.domain.dx_m;
     let (lx, ly) = (nx as f64 * dx, ny as f64 * dx);
-    let rho_b = match gravity {
-        FluidGravity::Off => cfg.fluid.density_kg_m3,
-        FluidGravity::On => 0.0,
-    };
-    let c = &cfg.contact;
-    let contact = ContactParams {
-        kn_n_per_m: c.kn_n_m,
-        ks_n_per_m: c.ks_n_m,
-        beta_n: c.damping_normal,
-        beta_s: c.damping_shear,
-        mu: c.friction,
-    };
+    let contact = contact_params(cfg);
     let pluv = Pluviation {
         box_xy_m: [lx, ly],
         grains: cfg.grains.count,
@@ -139,19 +128,46 @@ pub(crate) fn deposit(
     for w in particles.w.iter_mut() {
         *w = [0.0; 3];
     }
-    let dem = Dem::new(
+    Ok((grain_solver(cfg, d, gravity, particles)?, dep.d_mean_m))
+}
+
+fn contact_params(cfg: &Config) -> ContactParams {
+    let c = &cfg.contact;
+    ContactParams {
+        kn_n_per_m: c.kn_n_m,
+        ks_n_per_m: c.ks_n_m,
+        beta_n: c.damping_normal,
+        beta_s: c.damping_shear,
+        mu: c.friction,
+    }
+}
+
+/// The run's grain solver (time step, contact law, base wall, periodic box) holding
+/// `particles`. A resume builds it empty: the checkpoint replaces the grains.
+pub(crate) fn grain_solver(
+    cfg: &Config,
+    d: &Derived,
+    gravity: FluidGravity,
+    particles: Particles,
+) -> Result<Dem, RunError> {
+    let [nx, ny, _] = cfg.domain.nodes;
+    let dx = cfg.domain.dx_m;
+    let rho_b = match gravity {
+        FluidGravity::Off => cfg.fluid.density_kg_m3,
+        FluidGravity::On => 0.0,
+    };
+    Ok(Dem::new(
         particles,
         vec![Wall::floor(0.0)],
-        Domain::periodic_xy(lx, ly),
+        Domain::periodic_xy(nx as f64 * dx, ny as f64 * dx),
         DemParams {
-            contact,
+            contact: contact_params(cfg),
             dt_s: d.dt_dem_s,
             gravity_m_s2: [0.0, 0.0, -cfg.domain.g_level * G0],
             buoyancy_fluid_density_kg_m3: rho_b,
             skin_m: None,
         },
-    )?;
-    Ok((dem, dep.d_mean_m))
+    )?)
 }
 
 /// Builds the coupled system: fluid at rest (hydrostatic with fluid gravity), the floor

@@ -1,13 +1,18 @@
-//! `quicksand run NAME|FILE [--out DIR] [--set k=v]...`: one scenario, with a progress bar
-//! on a terminal and periodic plain lines otherwise.
+//! `quicksand run NAME|FILE [--out DIR] [--set k=v]...` and `quicksand run --resume DIR`:
+//! one scenario, with a progress bar on a terminal and periodic plain lines otherwise.
+//!
+//! SIGINT and SIGTERM (and SIGHUP) raise a stop flag: the run finishes its LBM step,
+//! writes a checkpoint and its outputs, and the binary exits with code 3. A second signal
+//! exits at once (130); the checkpoint files are written atomically, so none is torn.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use quicksand_scenario::config::Config;
-use quicksand_scenario::run::{self, Progress, ScenarioSummary};
+use quicksand_scenario::run::{self, Control, Progress, ScenarioSummary};
 
 /// Progress reporting: an indicatif bar on a terminal, else a line every 10 s.
 pub struct Reporter {
@@ -70,18 +75,75 @@ impl Reporter {
     }
 }
 
-/// Runs one resolved scenario into `out`.
+/// Raised by the signal handler; read by the runner before every step.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Installs the SIGINT/SIGTERM/SIGHUP handler (once per process).
+fn install_stop_handler() -> anyhow::Result<()> {
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            eprintln!("quicksand: second signal, exiting without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!("quicksand: stopping after this LBM step (checkpoint, then exit 3); signal again to abort");
+    })?;
+    Ok(())
+}
+
+/// What `quicksand run` runs.
+pub enum Target {
+    /// A scenario by name or file, with overrides, into `out` (default runs/<name>).
+    New {
+        name: String,
+        out: Option<PathBuf>,
+        sets: Vec<String>,
+    },
+    /// The run directory to continue.
+    Resume(PathBuf),
+}
+
+/// Runs one resolved scenario into `out`, not stoppable by signals (the entry point for
+/// commands that run scenarios in turn, such as `quicksand study`).
+#[allow(dead_code)]
 pub fn run_one(cfg: &Config, out: &Path) -> anyhow::Result<ScenarioSummary> {
+    run_one_with(cfg, out, &Control::default())
+}
+
+/// Runs one resolved scenario into `out`, stoppable through `control`.
+pub fn run_one_with(
+    cfg: &Config,
+    out: &Path,
+    control: &Control<'_>,
+) -> anyhow::Result<ScenarioSummary> {
     let mut rep = Reporter::new(&cfg.name);
-    let s = run::run(cfg, out, &mut |p| rep.report(p));
+    let s = run::run_with_control(cfg, out, &mut |p| rep.report(p), control);
     rep.finish();
     Ok(s?)
 }
 
-pub fn run(name: &str, out: Option<PathBuf>, sets: &[String]) -> anyhow::Result<()> {
-    let cfg = super::scenario::resolve(name, sets)?;
-    let out = run::default_out(&cfg.name, out.as_deref());
-    let s = run_one(&cfg, &out)?;
+pub fn run(target: Target, stop_after_steps: Option<u64>) -> anyhow::Result<()> {
+    install_stop_handler()?;
+    let control = Control {
+        stop: Some(&STOP),
+        stop_after_steps,
+    };
+    let (s, out) = match target {
+        Target::New { name, out, sets } => {
+            let cfg = super::scenario::resolve(&name, &sets)?;
+            let out = run::default_out(&cfg.name, out.as_deref());
+            (run_one_with(&cfg, &out, &control)?, out)
+        }
+        Target::Resume(dir) => {
+            let name = dir
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| dir.display().to_string());
+            let mut rep = Reporter::new(&name);
+            let s = run::resume(&dir, &mut |p| rep.report(p), &control);
+            rep.finish();
+            (s?, dir)
+        }
+    };
     eprintln!(
         "{}: done in {:.0} s; outputs in {}",
         s.name,
