@@ -76,7 +76,8 @@ pub(crate) fn check<L: Lattice, T: Real>(
     }
     if mach > lim.mach {
         return Err(format!(
-            "lattice Mach number {mach:.3} > run.mach_limit = {} at {}, density {:.4}",
+            "lattice Mach number {} > run.mach_limit = {} at {}, density {:.4}",
+            significant(mach),
             lim.mach,
             at(mach_at),
             rho[mach_at]
@@ -132,6 +133,125 @@ pub(crate) fn check<L: Lattice, T: Real>(
     })
 }
 
+/// Four significant digits, without an exponent where that is readable.
+fn significant(x: f64) -> String {
+    if x.abs() >= 0.01 {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
 fn speed(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each failure class is caught and named: a NaN density, grains below the floor or
+    //! above the fluid, runaway kinetic energy, Mach above the limit; a quiet box passes.
+
+    use super::*;
+    use crate::config::{builtin, derived};
+    use crate::run::setup::{self, FluidState};
+    use quicksand_coupling::FluidGravity;
+    use quicksand_dem::Particles;
+    use quicksand_lbm::D3Q15;
+
+    /// A box of fluid at rest with one grain resting 4 mm above the floor.
+    fn system() -> (CoupledSystem<D3Q15, f64>, Limits, u32) {
+        let mut cfg = builtin::demo(1.0);
+        cfg.domain.nodes = [22, 22, 48];
+        cfg.grains.count = 1;
+        let d = derived::derive(&cfg).unwrap();
+        let fs = FluidState {
+            rho_liquid: d.rho_liquid_lattice,
+            rho_vapor: d.rho_vapor_lattice,
+            surface_tension_lu: 0.0,
+            rho_top: d.rho_liquid_lattice,
+            rho_wall: d.rho_liquid_lattice,
+        };
+        let units = derived::units(&cfg, fs.rho_liquid).unwrap();
+        let mut p = Particles::new();
+        p.push_sphere([9e-3, 9e-3, 4e-3], [0.0; 3], 3e-3, 2650.0)
+            .unwrap();
+        let dem = setup::grain_solver(&cfg, &d, FluidGravity::Off, p).unwrap();
+        let pot = derived::potential(&cfg);
+        let (mut sys, base) =
+            setup::coupled::<D3Q15, f64>(&cfg, &units, &fs, pot, dem, FluidGravity::Off).unwrap();
+        sys.step_with_moments().unwrap();
+        let lim = Limits {
+            mach: 0.5,
+            z_max_m: (48.0 - 1.5) * cfg.domain.dx_m,
+            g_model_m_s2: 30.0 * quicksand_dem::G0,
+            v_base_max_m_s: d.base_velocity_max_m_s,
+        };
+        (sys, lim, base)
+    }
+
+    #[test]
+    fn a_quiet_box_passes() {
+        let (sys, lim, _) = system();
+        let h = check(&sys, &lim).unwrap();
+        assert!(h.mach < 0.01 && h.kinetic_energy_j.is_finite(), "{h:?}");
+    }
+
+    /// A NaN spreads to the neighbours' velocities through the Shan–Chen force within the
+    /// step, so the first node named may be a neighbour, with its velocity.
+    #[test]
+    fn nan_is_named_with_its_node() {
+        let (mut sys, lim, _) = system();
+        let id = sys.fluid.grid().idx(3, 4, 30);
+        sys.fluid.set_population(0, id, f64::NAN);
+        sys.step_with_moments().unwrap();
+        let e = check(&sys, &lim).unwrap_err();
+        assert!(
+            e.contains("NaN") && e.contains("at node (") && e.contains("above the floor"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn mach_above_the_limit_is_named() {
+        let (mut sys, mut lim, base) = system();
+        // The floor slides at 0.05 lattice units (Mach 0.087 next to it).
+        sys.fluid.set_body_motion(
+            base,
+            quicksand_lbm::boundary::BodyMotion {
+                velocity: [0.05, 0.0, 0.0],
+                ..quicksand_lbm::boundary::BodyMotion::STATIC
+            },
+        );
+        sys.step_with_moments().unwrap();
+        lim.mach = 0.02;
+        let e = check(&sys, &lim).unwrap_err();
+        assert!(
+            e.contains("lattice Mach number") && e.contains("run.mach_limit"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn grains_leaving_the_box_are_named() {
+        for z in [-1e-3, 0.05, f64::NAN] {
+            let (mut sys, lim, _) = system();
+            sys.dem.state_mut().particles.x[0][2] = z;
+            let e = check(&sys, &lim).unwrap_err();
+            assert!(e.contains("grain 0 (id 0)"), "{z}: {e}");
+            if z.is_finite() {
+                assert!(e.contains("left the box"), "{z}: {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn runaway_kinetic_energy_is_named() {
+        let (mut sys, lim, _) = system();
+        sys.dem.state_mut().particles.v[0] = [300.0, 0.0, 0.0];
+        let e = check(&sys, &lim).unwrap_err();
+        assert!(
+            e.contains("grain kinetic energy") && e.contains("fastest grain 0"),
+            "{e}"
+        );
+    }
 }

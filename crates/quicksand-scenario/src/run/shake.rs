@@ -460,14 +460,14 @@ fn shake<L: Lattice, T: Real>(
     let total = plan.total;
     let mut last_sample = Instant::now();
     let mut last_step = st.k;
-    let due = |every: Option<u64>, step: u64| every.is_some_and(|e| step % e == 0);
+    let due = |every: Option<u64>, step: u64| every.is_some_and(|e| step.is_multiple_of(e));
     while st.k < total {
         let step = st.k + 1;
         let stop = control.stop_requested() || control.stop_after_steps.is_some_and(|n| step >= n);
         let last = step == total;
-        let sample = step % plan.sample_every == 0 || last;
+        let sample = step.is_multiple_of(plan.sample_every) || last;
         let checkpoint = due(plan.checkpoint_every, step) || last || stop;
-        let check = sample || checkpoint || step % plan.health_every == 0;
+        let check = sample || checkpoint || step.is_multiple_of(plan.health_every);
 
         let t_model = (st.k as f64 + 0.5) * plan.dt;
         let v = plan.motion.velocity_model_m_s(t_model);
@@ -507,7 +507,7 @@ fn shake<L: Lattice, T: Real>(
             let samples = record(plan, sys, st, writers, h, rate, t_proto)?;
             if let (Some(every), Some(pvd)) = (plan.vtk_every, pvd.as_deref_mut()) {
                 let se = plan.sample_every;
-                if step % (every / se * se).max(se) == 0 {
+                if step.is_multiple_of((every / se * se).max(se)) {
                     write_vtk(
                         ses.out,
                         sys,
