@@ -74,6 +74,32 @@ fn values_out_of_range_name_key_and_range() {
 }
 
 #[test]
+fn reliability_keys_are_range_checked() {
+    for (text, key, range) in [
+        ("[run]\nmach_limit = 0.0\n", "run.mach_limit", "(0, 1]"),
+        ("[run]\nmach_limit = 1.5\n", "run.mach_limit", "(0, 1]"),
+        (
+            "[run]\nhealth_interval_steps = 0\n",
+            "run.health_interval_steps",
+            ">= 1",
+        ),
+        (
+            "[output]\ncheckpoints_kept = 0\n",
+            "output.checkpoints_kept",
+            ">= 1",
+        ),
+        (
+            "[output]\ncheckpoint_interval_s = -1.0\n",
+            "output.checkpoint_interval_s",
+            "[0, 1000000]",
+        ),
+    ] {
+        let e = load_str(text, &[]).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains(range), "{text}: {e}");
+    }
+}
+
+#[test]
 fn syntax_and_type_errors_give_line_and_column() {
     let e = load_str("[fluid]\ntau = \n", &[]).unwrap_err().to_string();
     assert!(e.contains("line 2"), "{e}");
