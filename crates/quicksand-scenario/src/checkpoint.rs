@@ -137,13 +137,20 @@ pub fn step_of(file_name: &str) -> Option<u64> {
     digits.parse().ok()
 }
 
+/// The header of a file holding `payload`.
+fn header(payload: &[u8]) -> [u8; HEADER_LEN] {
+    let mut h = [0u8; HEADER_LEN];
+    h[0..8].copy_from_slice(&MAGIC);
+    h[8..12].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
+    h[12..20].copy_from_slice(&(payload.len() as u64).to_le_bytes());
+    h[20..24].copy_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    h
+}
+
 /// Header + payload, as written to disk.
 pub fn encode(payload: &[u8]) -> Vec<u8> {
     let mut b = Vec::with_capacity(HEADER_LEN + payload.len());
-    b.extend_from_slice(&MAGIC);
-    b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    b.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    b.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    b.extend_from_slice(&header(payload));
     b.extend_from_slice(payload);
     b
 }
@@ -213,7 +220,9 @@ pub fn write_atomic(path: &Path, payload: &[u8]) -> Result<(), CheckpointError> 
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(&encode(payload)).map_err(io_err(&tmp))?;
+        // Header and payload written in turn: a paper-size payload is not copied again.
+        f.write_all(&header(payload)).map_err(io_err(&tmp))?;
+        f.write_all(payload).map_err(io_err(&tmp))?;
         f.sync_all().map_err(io_err(&tmp))?;
         drop(f);
         fs::rename(&tmp, path).map_err(io_err(path))?;

@@ -1,8 +1,9 @@
 //! Invariants of the streaming CSV series: a row pushed is on disk at once (a crash loses
 //! nothing already written, and a torn last line is dropped by the reader, not fatal);
 //! resuming keeps the header and the rows up to the resume time, cuts the later ones and
-//! continues without duplicates or gaps; values round-trip exactly; a header that does not
-//! match the run is refused.
+//! continues without duplicates or gaps — by time, or by the row count a checkpoint
+//! recorded, refusing a file that lost rows from before the checkpoint; values round-trip
+//! exactly; a header that does not match the run is refused.
 
 use std::fs;
 use std::io::Write;
@@ -184,6 +185,53 @@ fn resume_cuts_rows_after_the_resume_time_and_keeps_the_header() {
     let mut w = SeriesWriter::resume(&other, &Quantity::Settlement.columns(&[]), 3.0).unwrap();
     w.push(3.1, &[0.01]).unwrap();
     assert_eq!(Series::read(&other).unwrap().len(), 1);
+}
+
+#[test]
+fn resume_by_row_count_cuts_after_the_checkpoint_and_refuses_a_gap() {
+    let dir = tmp_dir("resume-rows");
+    let path = Quantity::Ru.path(&dir);
+    let mut w = SeriesWriter::create(&path, &cols()).unwrap();
+    for k in 0..6 {
+        w.push(k as f64 * 0.1, &[k as f64, 0.0, 0.0]).unwrap();
+    }
+    drop(w);
+    fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .unwrap()
+        .write_all(b"0.6,6,0")
+        .unwrap();
+    let mut w = SeriesWriter::resume_rows(&path, &cols(), 4).unwrap();
+    assert_eq!(
+        w.last_time(),
+        Some(3.0 * 0.1),
+        "the 4th row's time, exactly"
+    );
+    assert!(w.push(0.3, &[3.0, 0.0, 0.0]).is_err(), "no duplicate row");
+    for k in 4..8 {
+        w.push(k as f64 * 0.1, &[k as f64, 0.0, 0.0]).unwrap();
+    }
+    let s = Series::read(&path).unwrap();
+    assert!(!s.dropped_partial_line);
+    assert_eq!(s.values[0], (0..8).map(|k| k as f64).collect::<Vec<_>>());
+    // A checkpoint that counted more rows than the file holds: output was lost.
+    let err = SeriesWriter::resume_rows(&path, &cols(), 9).unwrap_err();
+    assert!(
+        err.to_string().contains("holds 8 complete rows") && err.to_string().contains("gap"),
+        "{err}"
+    );
+    assert_eq!(
+        Series::read(&path).unwrap().len(),
+        8,
+        "a refusal cuts nothing"
+    );
+    // No file and no rows: a fresh series; no file but rows expected: refused.
+    let other = Quantity::Settlement.path(&dir);
+    let sc = Quantity::Settlement.columns(&[]);
+    assert!(SeriesWriter::resume_rows(&other, &sc, 2).is_err());
+    SeriesWriter::resume_rows(&other, &sc, 0).unwrap();
+    assert_eq!(Series::read(&other).unwrap().len(), 0);
 }
 
 #[test]

@@ -28,7 +28,7 @@ use crate::config::{render_commented, Config};
 use crate::motion::BaseMotion;
 use crate::output::series::{Quantity, SeriesWriter};
 use crate::output::vtk::PvdCollection;
-use crate::output::{figures, SERIES_DIR, VTK_DIR};
+use crate::output::{figures, write_atomic, SERIES_DIR, VTK_DIR};
 
 /// The run's parameters, derived from the configuration and the measured fluid state;
 /// never changed by a step, rebuilt identically by a resume.
@@ -160,7 +160,8 @@ pub(crate) fn fresh<L: Lattice, T: Real>(
     let start = epoch_s();
     std::fs::create_dir_all(out)?;
     let config_text = render_commented(cfg);
-    std::fs::write(out.join("config.toml"), &config_text)?;
+    // Atomic (like summary.json and run.json): a resume reads it, a crash must not tear it.
+    write_atomic(&out.join("config.toml"), config_text.as_bytes())?;
     let d = setup::derive(cfg)?;
     let (mut sys, base, mut st) = set_up::<L, T>(cfg, out, &d, progress, control)?;
     st.start_epoch_s = start;
@@ -680,9 +681,11 @@ fn finish<L: Lattice, T: Real>(
         bubbles: st.bubbles.len(),
         grains: sys.dem.len(),
     };
-    std::fs::write(
-        out.join("summary.json"),
-        serde_json::to_string_pretty(&summary).expect("plain data"),
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)
+            .expect("plain data")
+            .as_bytes(),
     )?;
     let mut warnings = st.warnings.clone();
     let label = format!("S = {:.0} %", 100.0 * cfg.bubbles.target_saturation);
@@ -718,9 +721,11 @@ fn finish<L: Lattice, T: Real>(
         "mass_drift": st.mass_drift,
         "warnings": warnings,
     });
-    std::fs::write(
-        out.join("run.json"),
-        serde_json::to_string_pretty(&run_json).expect("plain data"),
+    write_atomic(
+        &out.join("run.json"),
+        serde_json::to_string_pretty(&run_json)
+            .expect("plain data")
+            .as_bytes(),
     )?;
     Ok(summary)
 }
