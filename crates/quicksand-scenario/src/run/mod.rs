@@ -5,6 +5,7 @@
 //! velocity, the coupled step runs, and at the probe interval the measurements are
 //! streamed to `series/*.csv`. At the end: `summary.json`, `run.json`, figures.
 
+pub mod measure;
 mod probes;
 mod setup;
 
