@@ -2,7 +2,9 @@
 //! objects the libraries need, runs, and prints. All physics lives in the library crates.
 //!
 //! Exit codes: 0 success (a verify case within tolerance); 1 a verify case outside its
-//! tolerance; 2 bad input or a failure (the message names the cause).
+//! tolerance; 2 bad input or a failure (the message names the cause); 3 a study that ran
+//! to its end with one or more failed scenarios (their errors are in its summary.json and
+//! report.md).
 
 mod cli;
 
@@ -26,8 +28,14 @@ struct Cli {
 enum Command {
     /// Run a study (several scenarios) and write a comparison report. Default: `demo`.
     Study {
-        /// Built-in study name or TOML file.
+        /// Built-in study name (demo, paper) or study TOML file (default: demo).
         name: Option<String>,
+        /// Output directory (default: runs/<study>); each scenario in DIR/<scenario>/.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Override a key of every scenario: section.key=value (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// Run one scenario.
     Run {
@@ -52,6 +60,13 @@ enum Command {
         /// Print the resolved configuration and derived quantities as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Time a few coupled steps of this scenario and project its wall time
+        /// (derived.ms_per_step, derived.projected_hours).
+        #[arg(long)]
+        measure: bool,
+        /// Timed steps for --measure.
+        #[arg(long, default_value_t = 5, requires = "measure")]
+        measure_steps: usize,
     },
     /// Redraw the figures of a run or study directory (finished or running).
     Plot {
@@ -131,19 +146,22 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             cli::run::run(name.as_deref().unwrap_or("demo-s100"), out, &sets)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Study { .. } => {
-            eprintln!(
-                "quicksand: the liquefaction study is not built yet (issues 5 and 6). \
-                 Available now: `quicksand verify ...` and `quicksand bench ...`."
-            );
-            Ok(ExitCode::from(2))
+        Command::Study { name, out, sets } => {
+            cli::study::study(name.as_deref().unwrap_or("demo"), out, &sets)
         }
         Command::List => {
             cli::scenario::list();
             Ok(ExitCode::SUCCESS)
         }
-        Command::Show { name, sets, json } => {
-            cli::scenario::show(&name, &sets, json)?;
+        Command::Show {
+            name,
+            sets,
+            json,
+            measure,
+            measure_steps,
+        } => {
+            let measure = measure.then_some(measure_steps);
+            cli::scenario::show(&name, &sets, json, measure)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Plot { dir } => {

@@ -58,11 +58,16 @@ fn small_boxes_are_refused() {
 }
 
 #[test]
-fn study_says_it_is_not_built_yet() {
-    let (code, out, err) = quicksand(&["study"]);
-    assert_ne!(code, 0);
-    assert!(out.is_empty(), "no fake output: {out}");
-    assert!(err.contains("not built yet"), "{err}");
+fn unknown_studies_are_refused() {
+    refused(&["study", "nosuch"], &["nosuch", "demo", "paper"]);
+    refused(
+        &["study", "demo-s100"],
+        &["scenario", "quicksand run demo-s100"],
+    );
+    refused(
+        &["study", "demo", "--set", "grains.cont=3"],
+        &["grains.cont", "grains.count"],
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@ use anyhow::{bail, Context};
 use quicksand_scenario::config::{
     builtin, derived, load_str, render_commented, Config, ConfigError,
 };
+use quicksand_scenario::run;
 
 /// A built-in scenario by name, or a TOML file, with `--set` overrides applied.
 pub fn resolve(name: &str, sets: &[String]) -> anyhow::Result<Config> {
@@ -37,8 +38,20 @@ pub fn list() {
     }
 }
 
-pub fn show(name: &str, sets: &[String], json: bool) -> anyhow::Result<()> {
+/// Note given under `derived` when no measurement was made.
+const NOT_MEASURED: &str = "not measured: `show NAME --json --measure` times a few coupled \
+    steps of this scenario and projects ms_per_step and projected_hours from them; \
+    `quicksand bench coupled --paper` gives the bench's projection of the paper case";
+
+pub fn show(name: &str, sets: &[String], json: bool, measure: Option<usize>) -> anyhow::Result<()> {
     let cfg = resolve(name, sets)?;
+    let measured = match measure {
+        Some(steps) => {
+            eprintln!("{}: timing {steps} coupled steps…", cfg.name);
+            Some(run::measure::measure(&cfg, steps).context("--measure")?)
+        }
+        None => None,
+    };
     if json {
         let d = derived::derive(&cfg)?;
         for w in &d.warnings {
@@ -46,10 +59,32 @@ pub fn show(name: &str, sets: &[String], json: bool) -> anyhow::Result<()> {
         }
         let mut v = serde_json::to_value(&cfg)?;
         v["derived"] = serde_json::to_value(&d)?;
+        match &measured {
+            Some(m) => {
+                v["derived"]["ms_per_step"] = m.ms_per_step.into();
+                v["derived"]["projected_hours"] = m.projected_hours.into();
+                v["derived"]["measurement"] = serde_json::to_value(m)?;
+            }
+            None => {
+                v["derived"]["ms_per_step"] = serde_json::Value::Null;
+                v["derived"]["projected_hours"] = serde_json::Value::Null;
+                v["derived"]["projection_note"] = NOT_MEASURED.into();
+            }
+        }
         v["warnings"] = serde_json::to_value(&d.warnings)?;
         println!("{v}");
     } else {
         print!("{}", render_commented(&cfg));
+        if let Some(m) = &measured {
+            eprintln!(
+                "{}: {:.1} ms per LBM step, {} steps: projected {:.2} h ({})",
+                cfg.name,
+                m.ms_per_step,
+                m.lbm_steps + m.equilibration_steps,
+                m.projected_hours,
+                m.method
+            );
+        }
     }
     Ok(())
 }
