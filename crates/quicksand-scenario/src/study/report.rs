@@ -246,8 +246,8 @@ fn key_table(out: &mut String, members: &[MemberOutcome]) {
             rows.push(vec![
                 format!("`{}`", m.config.name),
                 format!("{:.2}", m.config.bubbles.target_saturation),
+                "failed (see *Runs*)".into(),
                 "—".into(),
-                "failed".into(),
                 "—".into(),
                 "—".into(),
                 "—".into(),
