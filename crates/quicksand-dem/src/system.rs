@@ -364,9 +364,7 @@ impl Dem {
     }
 
     /// The external slots with their implicit linear drag ([`Particles::drag`]).
-    pub fn external_with_drag_mut(
-        &mut self,
-    ) -> ExternalSlots<'_> {
+    pub fn external_with_drag_mut(&mut self) -> ExternalSlots<'_> {
         let p = &mut self.state.particles;
         (&mut p.f_ext, &mut p.t_ext, &mut p.drag)
     }

@@ -23,6 +23,7 @@
 //!   uninterrupted run's.
 
 mod health;
+pub mod measure;
 mod probes;
 mod setup;
 mod shake;
