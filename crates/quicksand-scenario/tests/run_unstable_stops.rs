@@ -3,9 +3,9 @@
 //! (or after it) is written, and the last good one is named and kept, so the run can be
 //! resumed from it (e.g. with a smaller time step).
 //!
-//! The failure is provoked through `run.mach_limit`: set to the largest Mach number an
-//! uninterrupted run sampled up to step 14, the limit is first exceeded after the step-12
-//! checkpoint (the fluid speeds up as the base motion ramps up).
+//! The failure is provoked through `run.mach_limit`: set between the largest Mach number
+//! an uninterrupted run sampled up to step 12 and the largest after it, the limit is first
+//! exceeded after the step-12 checkpoint (the fluid speeds up as the base motion ramps up).
 
 mod common;
 
@@ -17,16 +17,32 @@ use quicksand_scenario::run::{self, RunError};
 
 #[test]
 fn mach_above_the_limit_stops_and_keeps_the_last_good_checkpoint() {
+    // A strong motion, so the base wall's speed (growing with the ramp) sets the Mach number.
+    let strong = || {
+        let mut c = tiny();
+        c.motion.scale = 10.0;
+        c
+    };
     let reference = tmp_dir("unstable-reference");
-    run::run(&tiny(), &reference, &mut |_| {}).unwrap();
+    run::run(&strong(), &reference, &mut |_| {}).unwrap();
     let health = Series::read(&Quantity::Health.path(&reference)).unwrap();
     let mach = health.column(names::MACH_MAX).unwrap();
-    // Rows are the samples at steps 2, 4, ...: rows 0..7 cover steps 2..14.
-    let limit = mach[..7].iter().cloned().fold(0.0, f64::max);
+    // Rows are the samples at steps 2, 4, ...: rows 0..6 cover steps 2..12, the rest
+    // steps 14..18. A limit between the two maxima is first exceeded after the step-12
+    // checkpoint (the base motion ramps up, so the late maximum is the larger).
+    let early = mach[..6].iter().cloned().fold(0.0, f64::max);
+    let late = mach[6..].iter().cloned().fold(0.0, f64::max);
+    assert!(
+        late > early,
+        "Mach maxima: steps 2–12 {early}, 14–18 {late}"
+    );
+    let limit = 0.5 * (early + late);
 
-    let mut cfg = tiny();
+    let mut cfg = strong();
     cfg.run.mach_limit = limit;
-    cfg.run.health_interval_steps = 1;
+    // Checked at the same (even) steps as the reference sampled: the Mach number of the
+    // steps in between is not known from the reference and may be higher.
+    cfg.run.health_interval_steps = 2;
     let dir = tmp_dir("unstable");
     let e = run::run(&cfg, &dir, &mut |_| {}).unwrap_err();
     let msg = e.to_string();
