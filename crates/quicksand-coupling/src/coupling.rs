@@ -1,7 +1,10 @@
 //! The lattice-side coupling: one LBM step of a fluid with moving grains, returning the
 //! hydrodynamic force and torque on each grain (lattice units, momentum per step).
-//! Stages: map grains → momentum exchange (from the populations the bounce-back is about
-//! to reflect) → stream/collide with bounce-back → Shan–Chen force on the solid nodes.
+//! Stages: [`FluidGrainCoupling::begin`] maps the grains, brings ψ up to date, and computes
+//! the momentum exchange (from the populations the bounce-back is about to reflect) and
+//! the Shan–Chen force on the solid nodes; [`FluidGrainCoupling::finish`] sets the grains'
+//! motion and runs the stream/collide with bounce-back. Between the two a caller may move
+//! the grains' velocities (the implicit coupling, [`CouplingParams::implicit_drag`]).
 
 use rayon::prelude::*;
 
@@ -69,12 +72,31 @@ pub struct CouplingParams {
     /// kinetic (c_s² ρ) and interaction parts are each ~20× the total pressure, this
     /// made touching light grains unstable. `None`: no subtraction (Ladd's plain sum).
     pub reference_density: Option<f64>,
-    /// Whether the DEM applies the isotropic drag of the Ladd term implicitly (Ladd &
-    /// Verberg 2001; see [`momentum_exchange`]): over the N_sub sub-steps the grain feels
-    /// F + ζ_t (v₀ − v) instead of the F computed at the step's start velocity v₀ — the
-    /// same force while the grain keeps its velocity, and a stable one when ζ_t δt/m is of
-    /// order one. Momentum is then conserved only up to ζ_t (v₀ − v̄) δt per step, so the
-    /// conservation tests turn it off. Default on.
+    /// Implicit coupling (default on). Two parts:
+    /// 1. the DEM applies the isotropic drag of the Ladd term implicitly (Ladd & Verberg
+    ///    2001; see [`momentum_exchange`]): over the N_sub sub-steps the grain feels
+    ///    F + ζ_t (v₀ − v) instead of the F computed at the step's start velocity v₀ —
+    ///    the same force while the grain keeps its velocity, and a stable one when
+    ///    ζ_t δt/m is of order one;
+    /// 2. the DEM sub-steps run before the fluid's stream–collide, and the bounce-back
+    ///    moves each solid with the grain's v and ω averaged over the sub-steps (the
+    ///    force still comes from the populations before the step; the Shan–Chen part
+    ///    from the ψ of the coming step, [`Fluid::prepare`]).
+    ///
+    /// Why both: a fluid node boxed in by grain surfaces on most of its links (a pocket
+    /// between nearly touching grains) keeps its momentum j, reversed, every step — the
+    /// staggered invariant of the lattice — and hands 2j to the grains. If the bounce-back
+    /// uses the velocity the grains had before that force acted, the grain and the node
+    /// trade the sign-alternating mode with gain 1 + 2ρ/m per step for a node enclosed
+    /// by one grain of lattice mass m (a 2 × 2 map; it is the instability the demo
+    /// scenario showed, growing ~1 %/step in such pockets); with the velocity after the
+    /// force (backward Euler in both) the gain is 1/(1 + 2ρ/m). Grains in stiff contact
+    /// vibrate with a period near two LBM steps (2π √(m/2K_n) ≈ 2.4 δt_LBM for a pair of
+    /// the smallest demo grains, shorter with more contacts),
+    /// and the end-of-step velocity aliases that vibration onto the same mode (measured:
+    /// growth ~0.2 %/step); the mean over the sub-steps filters it. Momentum is then
+    /// conserved only up to ζ (v̄ − v₀) per step, which sums to ζ (v_end − v_start)/2
+    /// over a run rather than drifting; the conservation tests turn it off.
     pub implicit_drag: bool,
     /// Added-mass stabilisation (the "virtual mass" of Schwarz, Kempe & Fröhlich 2015,
     /// J. Comput. Phys. 281, 591, doi:10.1016/j.jcp.2014.10.039): each grain's inertia is
@@ -251,12 +273,29 @@ impl FluidGrainCoupling {
     }
 
     /// One LBM step with the grains at `grains` (lattice units); returns the force and
-    /// torque on each grain. `with_moments` records ρ and u in the fluid.
+    /// torque on each grain. `with_moments` records ρ and u in the fluid. The bounce-back
+    /// uses the grains' motion as given: [`Self::begin`] and [`Self::finish`] with the
+    /// same `grains`.
     pub fn advance<L: Lattice, T: Real>(
         &mut self,
         fluid: &mut Fluid<L, T>,
         grains: &[GrainLu],
         with_moments: bool,
+    ) -> Result<&[GrainForce], CouplingError> {
+        self.begin(fluid, grains)?;
+        self.finish(fluid, grains, with_moments)?;
+        Ok(&self.total)
+    }
+
+    /// First half of a step, before any population moves: maps the grains at `grains`
+    /// (covered and uncovered nodes), brings ψ up to date ([`Fluid::prepare`]) and
+    /// computes each grain's force and torque — the momentum exchange with the
+    /// populations the coming bounce-back reflects, its Ladd term at the motion in
+    /// `grains`, and the Shan–Chen force of the coming step on the solid nodes.
+    pub fn begin<L: Lattice, T: Real>(
+        &mut self,
+        fluid: &mut Fluid<L, T>,
+        grains: &[GrainLu],
     ) -> Result<&[GrainForce], CouplingError> {
         if grains.len() != self.len() {
             return Err(CouplingError::invalid(
@@ -267,15 +306,9 @@ impl FluidGrainCoupling {
         }
         let mut times = self.times;
         timed(&mut times.mapping, || self.map_grains(fluid, grains));
+        timed(&mut times.lbm, || fluid.prepare());
         timed(&mut times.momentum_exchange, || {
             self.exchange(fluid, grains)
-        });
-        timed(&mut times.lbm, || {
-            if with_moments {
-                fluid.step_with_moments()
-            } else {
-                fluid.step()
-            }
         });
         timed(&mut times.shan_chen, || self.shan_chen_force(fluid));
         self.times = times;
@@ -286,6 +319,35 @@ impl FluidGrainCoupling {
             self.total[p] = t;
         }
         Ok(&self.total)
+    }
+
+    /// Second half: the stream–collide step, whose bounce-back moves each grain's solid
+    /// with the velocity and angular velocity of `motion` (lattice units; the centres
+    /// must be those given to [`Self::begin`], whose mapping this step uses).
+    pub fn finish<L: Lattice, T: Real>(
+        &mut self,
+        fluid: &mut Fluid<L, T>,
+        motion: &[GrainLu],
+        with_moments: bool,
+    ) -> Result<(), CouplingError> {
+        if motion.len() != self.len() {
+            return Err(CouplingError::invalid(
+                "grains",
+                motion.len(),
+                "the number of grains the coupling was built with",
+            ));
+        }
+        for (p, g) in motion.iter().enumerate() {
+            fluid.set_body_motion(self.map.body(p), g.motion());
+        }
+        timed(&mut self.times.lbm, || {
+            if with_moments {
+                fluid.step_with_moments()
+            } else {
+                fluid.step()
+            }
+        });
+        Ok(())
     }
 
     /// Stage 1: body motions, ownership, covered and uncovered nodes.

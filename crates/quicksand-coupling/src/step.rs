@@ -1,7 +1,9 @@
 //! The coupled system: one fluid, one DEM, one unit system. [`CoupledSystem::step`] is the
 //! paper's §2.3 loop as named, timed stages:
-//! map grains → stream/collide with bounce-back → fluid forces and torques → N_sub DEM
-//! sub-steps.
+//! map grains → fluid forces and torques → N_sub DEM sub-steps → stream/collide with
+//! bounce-back at the grains' mean motion over the sub-steps (the implicit coupling,
+//! [`CouplingParams::implicit_drag`], default). With it off, the paper's explicit order:
+//! the bounce-back uses the motion the forces were computed with, then the DEM runs.
 //!
 //! Fluid gravity (SPEC §2.3): with [`FluidGravity::Off`] (the paper's default) the fluid
 //! is weightless, its pressure is the excess pore pressure, and the DEM applies the
@@ -67,6 +69,8 @@ pub struct CoupledSystem<L: Lattice, T: Real> {
     /// Grain velocities and angular velocities (model units) at the start of the previous
     /// LBM step, for the added-mass stabilisation.
     pub(crate) prev_motion: subcycle::GrainMotions,
+    /// Scratch: the grains' v and ω averaged over the last step's DEM sub-steps.
+    mean_motion: subcycle::GrainMotions,
 }
 
 impl<L: Lattice, T: Real> CoupledSystem<L, T> {
@@ -132,6 +136,7 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
             grains,
             steps: 0,
             prev_motion,
+            mean_motion: (Vec::new(), Vec::new()),
         })
     }
 
@@ -149,8 +154,8 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
             .collect()
     }
 
-    /// One coupled step: map grains → stream/collide with bounce-back → fluid forces →
-    /// N_sub DEM sub-steps.
+    /// One coupled step: map grains → fluid forces → N_sub DEM sub-steps → stream/collide
+    /// with bounce-back (see the module documentation for the two orders).
     pub fn step(&mut self) -> Result<(), CouplingError> {
         self.advance(false)
     }
@@ -165,15 +170,9 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         timed(&mut dem_time, || {
             self.grains = Self::grains_lu_of(&self.dem, &self.units, &self.frame);
         });
-        let forces = self
-            .coupling
-            .advance(&mut self.fluid, &self.grains, with_moments)?;
-        let forces = forces.to_vec();
-        let drag = self
-            .coupling
-            .params
-            .implicit_drag
-            .then(|| self.coupling.drag().to_vec());
+        let implicit = self.coupling.params.implicit_drag;
+        let forces = self.coupling.begin(&mut self.fluid, &self.grains)?.to_vec();
+        let drag = implicit.then(|| self.coupling.drag().to_vec());
         let r = timed(&mut dem_time, || {
             let p = self.dem.particles();
             let now = (p.v.clone(), p.w.clone());
@@ -185,10 +184,23 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
                 drag.as_deref(),
                 Some(&prev),
                 self.n_sub,
+                implicit.then_some(&mut self.mean_motion),
             )
         });
         self.coupling.times_mut().dem += dem_time;
         r?;
+        if implicit {
+            // The bounce-back moves the solids with the grains' mean motion over the
+            // sub-steps, the one their implicit drag answered (CouplingParams::implicit_drag).
+            let (mv, mw) = &self.mean_motion;
+            let dt = self.units.time_to_s(1.0);
+            for (i, g) in self.grains.iter_mut().enumerate() {
+                g.velocity = mv[i].map(|v| self.units.velocity_to_lu(v));
+                g.omega = mw[i].map(|w| w * dt);
+            }
+        }
+        self.coupling
+            .finish(&mut self.fluid, &self.grains, with_moments)?;
         self.steps += 1;
         Ok(())
     }

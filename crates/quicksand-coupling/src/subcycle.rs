@@ -40,6 +40,9 @@ pub fn dem_dt_s(units: &Units, n_sub: usize) -> f64 {
 /// With `prev_motion` (the grains' v and ω at the start of the previous step) the slot
 /// also holds the added-mass compensation m_v (v₀ − v₋₁)/δt_LBM and I_v (ω₀ − ω₋₁)/δt_LBM
 /// for the grains' virtual masses ([`crate::CouplingParams::virtual_mass_coefficient`]).
+/// With `mean` the sub-steps run one at a time and `mean` receives each grain's v and ω
+/// averaged over the ends of the N_sub sub-steps (model units) — the motion the fluid's
+/// bounce-back of this step then uses (see [`crate::CouplingParams::implicit_drag`]).
 pub fn run(
     dem: &mut Dem,
     units: &Units,
@@ -47,6 +50,7 @@ pub fn run(
     drag_lu: Option<&[[f64; 2]]>,
     prev_motion: Option<&GrainMotions>,
     n_sub: usize,
+    mean: Option<&mut GrainMotions>,
 ) -> Result<(), CouplingError> {
     // ζ_lu (force_lu per velocity_lu) → N per m/s, and torque_lu per rad/step → N·m per rad/s.
     let zt = units.force_to_n(1.0) * units.velocity_to_lu(1.0);
@@ -79,6 +83,26 @@ pub fn run(
             }
         }
     }
-    dem.step_n(n_sub)?;
+    let Some((mv, mw)) = mean else {
+        dem.step_n(n_sub)?;
+        return Ok(());
+    };
+    let n = forces_lu.len();
+    mv.clear();
+    mv.resize(n, [0.0; 3]);
+    mw.clear();
+    mw.resize(n, [0.0; 3]);
+    let share = 1.0 / n_sub as f64;
+    for _ in 0..n_sub {
+        // Bit-identical to one call of step_n(n_sub) (Dem::step_n).
+        dem.step_n(1)?;
+        let p = dem.particles();
+        for i in 0..n {
+            for c in 0..3 {
+                mv[i][c] += share * p.v[i][c];
+                mw[i][c] += share * p.w[i][c];
+            }
+        }
+    }
     Ok(())
 }

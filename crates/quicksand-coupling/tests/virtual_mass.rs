@@ -64,7 +64,16 @@ fn gain(compensate: bool, steps: usize) -> f64 {
         let now = (dem.particles().v.clone(), dem.particles().w.clone());
         let p = std::mem::replace(&mut prev, now);
         let v0 = dem.particles().v[0][0];
-        subcycle::run(&mut dem, &units, &force, None, compensate.then_some(&p), 16).unwrap();
+        subcycle::run(
+            &mut dem,
+            &units,
+            &force,
+            None,
+            compensate.then_some(&p),
+            16,
+            None,
+        )
+        .unwrap();
         last = dem.particles().v[0][0] - v0;
     }
     last / want

@@ -104,6 +104,8 @@ pub struct Fluid<L: Lattice, T: Real> {
     /// Nodes whose owner changed since the flags were last brought up to date.
     changed: Vec<usize>,
     all_dirty: bool,
+    /// Whether [`Fluid::prepare`] ran since the last step (flags and ψ are current).
+    prepared: bool,
     rho: Vec<f64>,
     u: Vec<[f64; 3]>,
     _lattice: std::marker::PhantomData<L>,
@@ -142,6 +144,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             row_flagged: vec![false; grid.rows()],
             changed: Vec::new(),
             all_dirty: true,
+            prepared: false,
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
             _lattice: std::marker::PhantomData,
@@ -165,6 +168,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Sets every fluid node to equilibrium at the (ρ, u) given by `init(x, y, z)`.
     pub fn init_with(&mut self, init: impl Fn(usize, usize, usize) -> (f64, [f64; 3])) {
+        self.prepared = false;
         let n = self.grid.n();
         let mut fe = [0.0; Q_MAX];
         for z in 0..self.grid.nz {
@@ -196,6 +200,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Marks node `id` as solid, owned by body `b` (0: static wall).
     pub fn set_solid(&mut self, id: usize, b: u32) {
+        self.prepared = false;
         assert!((b as usize) < self.bodies.len(), "unknown body {b}");
         if self.owner[id] != b {
             self.owner[id] = b;
@@ -205,6 +210,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Marks node `id` as fluid (its populations must then be set by the caller).
     pub fn set_fluid(&mut self, id: usize) {
+        self.prepared = false;
         if self.owner[id] != FLUID {
             self.owner[id] = FLUID;
             self.changed.push(id);
@@ -247,6 +253,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     pub fn set_population(&mut self, i: usize, id: usize, v: f64) {
         let n = self.grid.n();
         self.f[i * n + id] = T::from_f64(v);
+        self.prepared = false;
     }
 
     /// Density at each node from the last `step_with_moments` (or initialisation).
@@ -373,15 +380,20 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.advance(true);
     }
 
-    fn advance(&mut self, with_moments: bool) {
+    /// Brings the node flags up to date and computes the pseudopotential ψ the next step
+    /// will use, from the populations as they are now. The next [`Fluid::step`] then skips
+    /// both, so a coupling can read [`Fluid::psi`] (the Shan–Chen force on its solids)
+    /// before it sets the bodies' motions for that step. Populations or ownership changed
+    /// after this call would not be seen by ψ: call it after them.
+    pub fn prepare(&mut self) {
         self.refresh_flags();
+        self.psi_pass();
+        self.prepared = true;
+    }
+
+    fn psi_pass(&mut self) {
         let sc = self.params.shan_chen;
         let accel = self.params.accel;
-        let code = if sc.is_none() && accel == [0.0; 3] {
-            forcing::NONE
-        } else {
-            self.params.forcing.code()
-        };
         let g = sc.map(|s| s.g).unwrap_or(0.0);
         if let Some(s) = sc {
             let pot = s.potential;
@@ -412,6 +424,21 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 );
             }
         }
+    }
+
+    fn advance(&mut self, with_moments: bool) {
+        if !std::mem::take(&mut self.prepared) {
+            self.refresh_flags();
+            self.psi_pass();
+        }
+        let sc = self.params.shan_chen;
+        let accel = self.params.accel;
+        let code = if sc.is_none() && accel == [0.0; 3] {
+            forcing::NONE
+        } else {
+            self.params.forcing.code()
+        };
+        let g = sc.map(|s| s.g).unwrap_or(0.0);
         let inp = StepInput {
             grid: self.grid,
             src: &self.f,

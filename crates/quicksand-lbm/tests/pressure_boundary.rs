@@ -59,3 +59,96 @@ fn hydrostatic_column_under_gravity() {
         assert!(e < 2e-4, "{e}");
     }
 }
+
+/// The paper's Shan–Chen liquid (exponential ψ, G = −5.2) in an 8 × 8 × 40 D3Q15 column on
+/// a liquid-wetting floor under the pressure face, seeded with a ±10⁻⁴ checkerboard of
+/// density; returns max |u| after `steps` steps (∞ if not finite).
+fn liquid_column(steps: usize, init_u: [f64; 3]) -> (f64, [f64; 3]) {
+    use quicksand_lbm::multiphase::eos::Potential;
+    use quicksand_lbm::{Collision, Forcing, ShanChen};
+    // ρ_l of this liquid (flat-interface coexistence, `verify coexistence`).
+    let rl = 2.087706;
+    let (n, nz) = (8, 40);
+    let grid = Grid::new(n, n, nz);
+    let params = FluidParams {
+        collision: Collision::Trt {
+            tau: 1.0,
+            magic: 3.0 / 16.0,
+        },
+        forcing: Forcing::default(),
+        shan_chen: Some(ShanChen {
+            g: -5.2,
+            potential: Potential::Exponential {
+                psi0: 1.0,
+                rho0: 1.0,
+            },
+            rho_wall: rl,
+        }),
+        accel: [0.0; 3],
+        top_density: Some(rl),
+    };
+    let mut fl = Fluid::<D3Q15, f64>::new(grid, params).unwrap();
+    fl.init_with(|x, y, z| {
+        let s = if (x + y + z) % 2 == 0 { 1.0 } else { -1.0 };
+        (rl * (1.0 + 1e-4 * s), init_u)
+    });
+    for y in 0..n {
+        for x in 0..n {
+            fl.set_solid(grid.idx(x, y, 0), 0);
+        }
+    }
+    for _ in 0..steps {
+        fl.step();
+    }
+    fl.step_with_moments();
+    let mut worst = 0.0f64;
+    let mut mean = [0.0; 3];
+    let mut count = 0.0;
+    for z in 1..nz - 1 {
+        for y in 0..n {
+            for x in 0..n {
+                let u = fl.velocity()[grid.idx(x, y, z)];
+                let m = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                worst = if m.is_finite() {
+                    worst.max(m)
+                } else {
+                    f64::INFINITY
+                };
+                for c in 0..3 {
+                    mean[c] += u[c];
+                }
+                count += 1.0;
+            }
+        }
+    }
+    (worst, mean.map(|m| m / count))
+}
+
+#[test]
+fn shan_chen_liquid_column_settles_under_the_face() {
+    // The seeded perturbation starts at |u| ≈ 4e-5 and decays (measured 9e-8 after 1500
+    // steps); with the whole velocity extrapolated (Guo et al.'s form) the same column
+    // reached |u| ≈ 0.5 after 1000 steps. 1e-6 separates the two by orders of magnitude.
+    let (u, _) = liquid_column(1500, [0.0; 3]);
+    assert!(u < 1e-6, "max |u| = {u:e}");
+}
+
+#[test]
+fn sideways_flow_slides_under_the_face() {
+    // A column moving sideways at U = 0.01 over a static floor (Stokes' first problem):
+    // the face passes the tangential velocity on, so only the floor's shear layer slows
+    // the column, whose mean velocity over the L = 38 fluid layers is then
+    // U (1 − 2 √(ν t/π)/L), ν = (τ − ½)/3 = 1/6, t = 301 steps: 0.007897 (measured
+    // 0.007898). 2 % covers the discretisation (the halfway wall, the slight variation
+    // of ρ) with room; a face that held the whole velocity at zero would shear the
+    // column from the top too, doubling the deficit (measured 0.00593).
+    let (u, mean) = liquid_column(300, [0.01, 0.0, 0.0]);
+    assert!(u.is_finite() && u < 0.0101, "max |u| = {u:e}");
+    let (nu, t, l) = (1.0 / 6.0, 301.0, 38.0);
+    let exact = 0.01 * (1.0 - 2.0 * (nu * t / std::f64::consts::PI).sqrt() / l);
+    assert!(
+        (mean[0] - exact).abs() < 0.02 * exact,
+        "mean u_x = {:e}, Stokes {exact:e}",
+        mean[0]
+    );
+}

@@ -17,10 +17,12 @@ use quicksand_scenario::run::{self, RunError};
 
 #[test]
 fn mach_above_the_limit_stops_and_keeps_the_last_good_checkpoint() {
-    // A strong motion, so the base wall's speed (growing with the ramp) sets the Mach number.
+    // A strong motion at full amplitude almost at once, so the base wall's speed — growing
+    // as a ω t²/2 over these first steps of the sine — sets the Mach number.
     let strong = || {
         let mut c = tiny();
-        c.motion.scale = 10.0;
+        c.motion.scale = 5.0;
+        c.motion.ramp_up_s_prototype = 1e-3;
         c
     };
     let reference = tmp_dir("unstable-reference");

@@ -1,9 +1,20 @@
 //! Constant-pressure (density) face at the top of the box, z = nz − 1, by
 //! non-equilibrium extrapolation (Guo, Zheng & Shi 2002, Chinese Physics 11, 366,
 //! doi:10.1088/1009-1963/11/4/310): every population of a boundary node is set to
-//! f_i = f_i^eq(ρ_b, u_nb) + (f_i(nb) − f_i^eq(ρ_nb, u_nb)), nb the node below.
+//! f_i = f_i^eq(ρ_b, u_b) + (f_i(nb) − f_i^eq(ρ_nb, u_nb)), nb the node below.
 //! It needs no knowledge of which populations are unknown, so it works on every lattice.
 //! Applied to post-collision populations after each step.
+//!
+//! The boundary velocity u_b is u_nb's tangential part with a zero normal component: the
+//! face is a reservoir at rest vertically (fluid still enters and leaves it, driven by the
+//! density difference) that moves sideways with the fluid below it, so a shaken column
+//! slides freely under it. Guo et al. extrapolate the whole velocity, u_b = u_nb; with the
+//! Shan–Chen liquid that version is unstable — in an 8 × 8 × 40 D3Q15 column of the
+//! paper's liquid (G = −5.2, ρ_l = 2.088) a 10⁻⁴ density perturbation grows to |u| ≈ 0.5
+//! within 1000 steps at every τ tried (0.6, 1, 1.5; BGK and TRT; with the layer-mean
+//! instead of each column's velocity after 4500 steps), while with u_b,z = 0 it decays
+//! (|u| < 10⁻¹² after 6000 steps; test `pressure_boundary.rs`). The D3Q19 column grows
+//! too, 10⁻¹⁰ → 4·10⁻⁹ in 1500 steps.
 
 use super::FLUID;
 use crate::equilibrium::feq_i;
@@ -33,9 +44,10 @@ pub(crate) fn apply_top<L: Lattice, T: Real>(grid: &Grid, f: &mut [T], owner: &[
                 }
             }
             let u = [j[0] / rho, j[1] / rho, j[2] / rho];
+            let u_b = [u[0], u[1], 0.0];
             for i in 0..L::Q {
                 let neq = f[i * n + nb].to_f64() - feq_i::<L>(i, rho, u);
-                f[i * n + top] = T::from_f64(feq_i::<L>(i, rho_b, u) + neq);
+                f[i * n + top] = T::from_f64(feq_i::<L>(i, rho_b, u_b) + neq);
             }
         }
     }

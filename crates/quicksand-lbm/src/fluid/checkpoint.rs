@@ -146,6 +146,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         // Scratch: every flag recomputed from the restored owners.
         self.changed.clear();
         self.all_dirty = true;
+        self.prepared = false;
         self.refresh_flags();
         Ok(())
     }
