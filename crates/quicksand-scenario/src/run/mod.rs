@@ -27,6 +27,7 @@ pub mod measure;
 mod probes;
 mod setup;
 mod shake;
+pub mod small_strain;
 mod state;
 
 pub use health::KE_FACTOR;
@@ -170,6 +171,9 @@ pub struct ScenarioSummary {
     pub fluid: FluidState,
     pub bubbles: usize,
     pub grains: usize,
+    /// G_0, V_s and f_0 from the τ–γ histories (paper §4.1; meaningful for the
+    /// small-amplitude `resonance` scenario), when the probes recorded strain.
+    pub small_strain: Option<small_strain::SmallStrain>,
 }
 
 /// Runs `cfg` into directory `out`, reporting progress through `progress`.

@@ -640,6 +640,57 @@ fn record<L: Lattice, T: Real>(
     Ok(samples)
 }
 
+/// G_0, V_s and f_0 from the run's τ–γ series ([`super::small_strain`]): the fit window
+/// is the ramped sine's steady part (the whole record otherwise); the deposit's height is
+/// its surface after pluviation, × N; its saturated density ρ_s (1 − n) + ρ_f n S with the
+/// porosity n of the grains below that surface and the saturation S placed.
+fn small_strain_of<L: Lattice, T: Real>(
+    cfg: &Config,
+    out: &Path,
+    sys: &CoupledSystem<L, T>,
+    st: &LoopState,
+    units: &Units,
+) -> Option<super::small_strain::SmallStrain> {
+    use crate::output::series::{names, Series};
+    let tau = Series::read(&Quantity::ShearStress.path(out)).ok()?;
+    let gamma = Series::read(&Quantity::ShearStrain.path(out)).ok()?;
+    let m = &cfg.motion;
+    let window = if m.kind == "ramped-sine" {
+        [m.ramp_up_s_prototype, m.ramp_up_s_prototype + m.hold_s_prototype]
+    } else {
+        [f64::NEG_INFINITY, f64::INFINITY]
+    };
+    let height_model = units.length_to_m(st.surface_lu - 0.5);
+    let p = sys.dem.particles();
+    let solid: f64 = (0..p.len())
+        .filter(|&i| p.x[i][2] < height_model)
+        .map(|i| p.volume(i))
+        .sum();
+    let grid = sys.fluid.grid();
+    let area = units.length_to_m(grid.nx as f64) * units.length_to_m(grid.ny as f64);
+    let n = 1.0 - solid / (area * height_model);
+    let rho = cfg.grains.density_kg_m3 * (1.0 - n) + cfg.fluid.density_kg_m3 * n * st.s_placed;
+    let probes: Vec<(f64, &[f64], &[f64])> = tau
+        .probe_columns(names::TAU_XZ)
+        .into_iter()
+        .filter_map(|(d, i)| {
+            let (_, j) = gamma
+                .probe_columns(names::GAMMA)
+                .into_iter()
+                .find(|(dg, _)| *dg == d)?;
+            Some((d, tau.values[i].as_slice(), gamma.values[j].as_slice()))
+        })
+        .collect();
+    let rows = tau.time_s.len().min(gamma.time_s.len());
+    super::small_strain::estimate(
+        &tau.time_s[..rows],
+        &probes,
+        window,
+        height_model * cfg.domain.g_level,
+        rho,
+    )
+}
+
 /// `summary.json`, `run.json` and the figures.
 fn finish<L: Lattice, T: Real>(
     ses: &Session<'_>,
@@ -680,6 +731,7 @@ fn finish<L: Lattice, T: Real>(
         fluid: st.fs,
         bubbles: st.bubbles.len(),
         grains: sys.dem.len(),
+        small_strain: small_strain_of(cfg, out, sys, st, &plan.units),
     };
     write_atomic(
         &out.join("summary.json"),
