@@ -656,7 +656,10 @@ fn small_strain_of<L: Lattice, T: Real>(
     let gamma = Series::read(&Quantity::ShearStrain.path(out)).ok()?;
     let m = &cfg.motion;
     let window = if m.kind == "ramped-sine" {
-        [m.ramp_up_s_prototype, m.ramp_up_s_prototype + m.hold_s_prototype]
+        [
+            m.ramp_up_s_prototype,
+            m.ramp_up_s_prototype + m.hold_s_prototype,
+        ]
     } else {
         [f64::NEG_INFINITY, f64::INFINITY]
     };

@@ -179,6 +179,7 @@ pub fn done(s: f64, ru: [f64; 3], settlement_m: f64) -> MemberOutcome {
         },
         bubbles: usize::from(s < 1.0),
         grains: 450,
+        small_strain: None,
     };
     MemberOutcome {
         dir: config.name.clone(),
