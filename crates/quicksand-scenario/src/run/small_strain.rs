@@ -4,10 +4,13 @@
 //! shear wave velocity of about 187 m/s; the natural frequency of the deposit (the shear
 //! wave velocity divided by four times the height of the deposit) was about 8.2 Hz".
 //!
-//! Per probe, G is the least-squares slope of τ_xz against γ over the steady part of the
-//! motion (for the ramped sine: from the end of the ramp-up to the start of the
+//! Per probe, G is minus the least-squares slope of τ_xz against γ over the steady part of
+//! the motion (for the ramped sine: from the end of the ramp-up to the start of the
 //! ramp-down; for a record: all of it), the means removed — for a linear, lightly damped
-//! response that is the secant modulus of the loops. G_0 is the mean over the probes,
+//! response that is the secant modulus of the loops. Minus, because the series' stresses
+//! are compression-positive (soil mechanics: σ'_zz > 0) while γ is the engineering strain
+//! of the layer displacements (tension-positive kinematics), so an elastic layer has
+//! τ_xz = −G γ in these two series. G_0 is the mean over the probes,
 //! V_s = √(G_0/ρ_sat) with the deposit's saturated density, and f_0 = V_s/(4H) with H the
 //! prototype height of the deposit (velocities are the same in model and prototype; H
 //! scales by N).
@@ -94,7 +97,7 @@ pub fn estimate(
             let (g, r2) = slope(&x, &y)?;
             Some(ProbeModulus {
                 depth_m,
-                g_mpa: g / 1e6,
+                g_mpa: -g / 1e6,
                 r2,
                 samples: rows.len(),
             })
@@ -124,10 +127,10 @@ mod tests {
     fn paper_numbers_are_consistent() {
         // Paper §4.1: G_0 ≈ 70 MPa, saturated density 1967.4 kg/m³ (§4), H = 5.7 m
         // prototype → V_s = √(G/ρ) = 188.6 m/s (paper "about 187") and f_0 = V_s/4H =
-        // 8.27 Hz (paper "approximately 8.2"). A straight τ = G γ line over one cycle.
+        // 8.27 Hz (paper "approximately 8.2"). A straight τ = −G γ line over one cycle.
         let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.005).collect();
         let gamma: Vec<f64> = t.iter().map(|t| 1e-3 * (6.0 * t).sin()).collect();
-        let tau: Vec<f64> = gamma.iter().map(|g| 70e6 * g / 100.0 / 1e3).collect();
+        let tau: Vec<f64> = gamma.iter().map(|g| -70e6 * g / 100.0 / 1e3).collect();
         let s = estimate(&t, &[(0.6, &tau, &gamma)], [0.0, 1.0], 5.7, 1967.4).unwrap();
         assert!((s.g0_mpa - 70.0).abs() < 1e-9, "{}", s.g0_mpa);
         assert!((s.vs_m_s - 187.0).abs() < 0.01 * 187.0, "{}", s.vs_m_s);
@@ -137,7 +140,7 @@ mod tests {
 
     #[test]
     fn damped_loops_give_the_secant_modulus() {
-        // τ = G γ + η γ̇: an ellipse whose axis slope is G; the η term is in quadrature
+        // −τ = G γ + η γ̇ (compression-positive τ): an ellipse whose axis slope is G; the η term is in quadrature
         // with γ and drops out of the fit over whole cycles (two cycles, 400 rows: the
         // leftover of a partial sum of sin·cos is below 1e-3 relative).
         let w = 2.0 * std::f64::consts::PI * 3.0;
@@ -145,7 +148,7 @@ mod tests {
         let gamma: Vec<f64> = t.iter().map(|t| 2e-3 * (w * t).sin()).collect();
         let tau: Vec<f64> = t
             .iter()
-            .map(|t| (50e6 * 2e-5 * (w * t).sin() + 5e6 * 2e-5 * (w * t).cos()) / 1e3)
+            .map(|t| -(50e6 * 2e-5 * (w * t).sin() + 5e6 * 2e-5 * (w * t).cos()) / 1e3)
             .collect();
         let s = estimate(&t, &[(1.0, &tau, &gamma)], [0.0, 1.0], 3.0, 2000.0).unwrap();
         assert!((s.g0_mpa - 50.0).abs() < 1e-3 * 50.0, "{}", s.g0_mpa);
