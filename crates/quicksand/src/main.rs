@@ -4,7 +4,9 @@
 //! Exit codes:
 //! - 0: success (a verify case within tolerance);
 //! - 1: a verify case outside its tolerance;
-//! - 2: bad input or a failure (the message names the cause);
+//! - 2: bad input or a failure (the message names the cause), including a `run` or
+//!   `--resume` into a directory that another run is writing (it holds `DIR/.lock`; the
+//!   message names its pid; nothing in the directory is touched);
 //! - 3: `run` stopped by SIGINT/SIGTERM (Ctrl-C) after finishing its step, with a
 //!   checkpoint written and outputs flushed: continue with `quicksand run --resume DIR`
 //!   (a second signal exits at once with 130, without a checkpoint);

@@ -1,7 +1,8 @@
 //! Invariant: `quicksand run` exits with its documented codes — 3 when stopped (SIGTERM,
 //! or the step limit) after writing a checkpoint, which `--resume DIR` then continues to
 //! the end (0); 4 when the simulation becomes unstable, naming step, place and quantity;
-//! 2 for a directory that cannot be resumed — and never panics.
+//! 2 for a directory that cannot be resumed, and for a run or resume into a directory
+//! another run is writing (naming the holder's pid) — and never panics.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -156,4 +157,50 @@ fn resuming_what_is_not_a_run_exits_2() {
     ]));
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--resume"), "{err}");
+}
+
+#[test]
+fn a_second_run_into_a_directory_in_use_exits_2_naming_the_holder() {
+    let dir = tmp_dir("in-use");
+    let mut first = Command::new(env!("CARGO_BIN_EXE_quicksand"))
+        .args(tiny(&dir, 0.5))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("binary starts");
+    let holder = format!("pid {} on", first.id());
+    let t0 = Instant::now();
+    while !has_checkpoint(&dir) {
+        if t0.elapsed() > Duration::from_secs(60) || first.try_wait().unwrap().is_some() {
+            let _ = first.kill();
+            panic!("no checkpoint appeared: {:?}", first.wait_with_output());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (code, err) = code_and_stderr(&quicksand(&tiny(&dir, 0.0125)));
+    let (resume_code, resume_err) = code_and_stderr(&quicksand(&[
+        "run".into(),
+        "--resume".into(),
+        dir.display().to_string(),
+    ]));
+    // The first run is unharmed: it still stops cleanly with its checkpoint.
+    let killed = Command::new("kill")
+        .args(["-TERM", &first.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let (first_code, first_err) = code_and_stderr(&first.wait_with_output().unwrap());
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(resume_code, 2, "{resume_err}");
+    for e in [&err, &resume_err] {
+        assert!(
+            e.contains("is in use")
+                && e.contains(&holder)
+                && e.contains(&dir.display().to_string()),
+            "{e}"
+        );
+    }
+    assert_eq!(first_code, 3, "{first_err}");
+    assert!(first_err.contains("stopped after LBM step"), "{first_err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -20,9 +20,13 @@
 //! - [`resume`] continues a run directory from its newest loadable checkpoint (older ones
 //!   are used when newer ones are damaged, with the reason), cutting every series back to
 //!   the rows the checkpoint counted, so the finished series are byte-identical to an
-//!   uninterrupted run's.
+//!   uninterrupted run's;
+//! - a run holds the lock of its directory (`DIR/.lock`, [`lock`]) from its start to its
+//!   end, so a second run or resume into the same directory is refused
+//!   ([`RunError::Locked`]) before it writes anything.
 
 mod health;
+mod lock;
 pub mod measure;
 mod probes;
 mod setup;
@@ -30,6 +34,7 @@ mod shake;
 mod state;
 
 pub use health::KE_FACTOR;
+pub use lock::LOCK_FILE;
 pub use probes::{Sample, Slab};
 pub use setup::{saturation, FluidState};
 
@@ -70,6 +75,13 @@ pub enum RunError {
     Io(#[from] std::io::Error),
     #[error("set-up: {0}")]
     Setup(String),
+    /// Another process holds the run directory's lock (see [`LOCK_FILE`]).
+    #[error("{}", locked(.dir, .holder))]
+    Locked {
+        dir: PathBuf,
+        /// What the lock file says about its holder ("pid N on HOST"), or empty.
+        holder: String,
+    },
     /// The run became unstable; the message names the step, time, place and quantity, and
     /// the last good checkpoint (none of the bad state is written).
     #[error("unstable at LBM step {step} (prototype t = {time_s:.4} s): {what}; {}", last_good(.checkpoint.as_deref()))]
@@ -98,6 +110,22 @@ fn last_good(ckpt: Option<&Path>) -> String {
         Some(p) => format!("the last good checkpoint is {}", p.display()),
         None => "no checkpoint was written before (see output.checkpoint_interval_s)".into(),
     }
+}
+
+fn locked(dir: &Path, holder: &str) -> String {
+    let who = if holder.is_empty() {
+        "another process".to_string()
+    } else {
+        format!("another process ({holder})")
+    };
+    format!(
+        "the run directory {} is in use: {who} holds its lock {}; wait for that run to end, \
+         stop it (Ctrl-C writes a checkpoint) or choose another --out. The lock is released \
+         by the kernel when its process ends, even by a crash, so a {LOCK_FILE} file left \
+         behind never blocks a run",
+        dir.display(),
+        dir.join(LOCK_FILE).display()
+    )
 }
 
 fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Path) -> String {
@@ -188,6 +216,8 @@ pub fn run_with_control(
     progress: &mut dyn FnMut(Progress<'_>),
     control: &Control<'_>,
 ) -> Result<ScenarioSummary, RunError> {
+    std::fs::create_dir_all(out)?;
+    let _lock = take_lock(out, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
     quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
         "f32" => shake::fresh::<L, f32>(cfg, out, progress, control),
@@ -219,11 +249,31 @@ pub fn resume(
             path.display()
         ))
     })?;
+    // Locked only once it is known to be a run directory (no `.lock` left in a mistyped
+    // directory), and before anything in it is renamed, cut back or written.
+    let _lock = take_lock(dir, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
     quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
         "f32" => shake::resumed::<L, f32>(&cfg, dir, progress, control),
         _ => shake::resumed::<L, f64>(&cfg, dir, progress, control),
     })
+}
+
+/// The lock of run directory `dir`, held until the returned guard is dropped.
+fn take_lock(
+    dir: &Path,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<Option<lock::RunLock>, RunError> {
+    let (guard, warning) = lock::RunLock::acquire(dir)?;
+    if let Some(message) = warning {
+        progress(Progress {
+            phase: "warning",
+            step: 0,
+            total: 0,
+            message,
+        });
+    }
+    Ok(guard)
 }
 
 fn epoch_s() -> f64 {

@@ -4,6 +4,10 @@
 //! SIGINT and SIGTERM (and SIGHUP) raise a stop flag: the run finishes its LBM step,
 //! writes a checkpoint and its outputs, and the binary exits with code 3. A second signal
 //! exits at once (130); the checkpoint files are written atomically, so none is torn.
+//!
+//! A run holds its directory's lock (`DIR/.lock`) while it runs: a second `run` or
+//! `--resume` into the same directory exits with 2, naming the holder's pid. The kernel
+//! drops the lock when the process ends, even by a crash; a `.lock` left behind is inert.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
