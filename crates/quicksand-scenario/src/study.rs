@@ -261,7 +261,7 @@ impl StudyOutcome {
 pub fn run(
     study: &Study,
     out: &Path,
-    on_event: &mut dyn FnMut(StudyEvent<'_>),
+    on_event: &mut (dyn FnMut(StudyEvent<'_>) + Send),
 ) -> Result<StudyOutcome, StudyError> {
     std::fs::create_dir_all(out).map_err(|e| OutputError::Io {
         path: out.to_path_buf(),

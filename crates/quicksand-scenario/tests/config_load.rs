@@ -93,6 +93,16 @@ fn reliability_keys_are_range_checked() {
             "output.checkpoint_interval_s",
             "[0, 1000000]",
         ),
+        (
+            "[run]\nthreads = 1025\n",
+            "run.threads = 1025",
+            "0 (all cores) to 1024",
+        ),
+        (
+            "[run]\nthreads = -1\n",
+            "run.threads = -1",
+            "0 (all cores) to 1024",
+        ),
     ] {
         let e = load_str(text, &[]).unwrap_err().to_string();
         assert!(e.contains(key) && e.contains(range), "{text}: {e}");

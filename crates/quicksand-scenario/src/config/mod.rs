@@ -253,7 +253,9 @@ pub struct Run {
     pub duration_s: Option<f64>,
     /// Fluid equilibration before shaking (bubbles, hydrostatics), LBM steps.
     pub equilibration_steps: usize,
-    /// Worker threads (0: all cores).
+    /// Worker threads of the run's pool (0: all cores, or `RAYON_NUM_THREADS` when set);
+    /// `run.json` records the number used. Results do not depend on it.
+    #[serde(deserialize_with = "thread_count")]
     pub threads: usize,
     /// Instability checks (NaN, negative density, Mach, grains leaving the box, kinetic
     /// energy) every this many LBM steps, besides every probe sample and checkpoint.
@@ -281,6 +283,21 @@ macro_rules! default_from_config {
 default_from_config!(Domain => domain, Fluid => fluid, Multiphase => multiphase, Grains => grains,
     Contact => contact, Deposit => deposit, Bubbles => bubbles, Motion => motion,
     Coupling => coupling, Probes => probes, Output => output, Run => run);
+
+/// The largest `run.threads` accepted.
+pub const MAX_THREADS: usize = 1024;
+const THREADS_ALLOWED: &str = "0 (all cores) to 1024";
+
+/// `run.threads` as any integer, so that a negative one is refused with its range rather
+/// than as a type error.
+fn thread_count<'de, D: serde::Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
+    let v = i64::deserialize(d)?;
+    usize::try_from(v).map_err(|_| {
+        serde::de::Error::custom(format!(
+            "invalid run.threads = {v}: allowed {THREADS_ALLOWED} (worker threads of the run)"
+        ))
+    })
+}
 
 fn positive(key: &str, v: f64, why: &str) -> Result<(), ConfigError> {
     if v.is_finite() && v > 0.0 {
@@ -643,12 +660,12 @@ impl Config {
         if let Some(t) = self.run.duration_s {
             positive("run.duration_s", t, "prototype seconds of shaking")?;
         }
-        if self.run.threads > 1024 {
+        if self.run.threads > MAX_THREADS {
             return Err(invalid(
                 "run.threads",
                 self.run.threads,
-                "0 (all cores) to 1024",
-                "worker threads",
+                THREADS_ALLOWED,
+                "worker threads of the run; more than the machine's cores only adds overhead",
             ));
         }
         Ok(())

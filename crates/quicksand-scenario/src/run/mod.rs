@@ -204,24 +204,27 @@ pub struct ScenarioSummary {
 pub fn run(
     cfg: &Config,
     out: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<ScenarioSummary, RunError> {
     run_with_control(cfg, out, progress, &Control::default())
 }
 
-/// As [`run`], stoppable through `control`.
+/// As [`run`], stoppable through `control`. The whole run works in a pool of
+/// `run.threads` threads (`progress` is called from one of them).
 pub fn run_with_control(
     cfg: &Config,
     out: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
     control: &Control<'_>,
 ) -> Result<ScenarioSummary, RunError> {
     std::fs::create_dir_all(out)?;
     let _lock = take_lock(out, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
-    quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
-        "f32" => shake::fresh::<L, f32>(cfg, out, progress, control),
-        _ => shake::fresh::<L, f64>(cfg, out, progress, control),
+    pool(cfg.run.threads)?.install(|| {
+        quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
+            "f32" => shake::fresh::<L, f32>(cfg, out, progress, control),
+            _ => shake::fresh::<L, f64>(cfg, out, progress, control),
+        })
     })
 }
 
@@ -231,7 +234,7 @@ pub fn run_with_control(
 /// checkpoint counted and continued, so a resumed run's series equal an uninterrupted one's.
 pub fn resume(
     dir: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
     control: &Control<'_>,
 ) -> Result<ScenarioSummary, RunError> {
     let path = dir.join("config.toml");
@@ -253,10 +256,26 @@ pub fn resume(
     // directory), and before anything in it is renamed, cut back or written.
     let _lock = take_lock(dir, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
-    quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
-        "f32" => shake::resumed::<L, f32>(&cfg, dir, progress, control),
-        _ => shake::resumed::<L, f64>(&cfg, dir, progress, control),
+    pool(cfg.run.threads)?.install(|| {
+        quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
+            "f32" => shake::resumed::<L, f32>(&cfg, dir, progress, control),
+            _ => shake::resumed::<L, f64>(&cfg, dir, progress, control),
+        })
     })
+}
+
+/// The run's worker pool: `threads` threads, 0 meaning rayon's default (all cores, or
+/// `RAYON_NUM_THREADS` when set). Every parallel loop of the run executes in it, and
+/// `run.json` records its size.
+fn pool(threads: usize) -> Result<rayon::ThreadPool, RunError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            RunError::Setup(format!(
+                "run.threads = {threads}: cannot start the worker threads: {e}"
+            ))
+        })
 }
 
 /// The lock of run directory `dir`, held until the returned guard is dropped.

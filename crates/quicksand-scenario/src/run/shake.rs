@@ -700,6 +700,7 @@ fn finish<L: Lattice, T: Real>(
         "version": env!("CARGO_PKG_VERSION"),
         "git_revision": git_revision(),
         "host": host(),
+        // The run's pool (run.threads, 0 resolved to the cores used).
         "threads": rayon::current_num_threads(),
         "start_epoch_s": st.start_epoch_s,
         "end_epoch_s": epoch_s(),
