@@ -17,6 +17,31 @@ pub const MACH_ERROR: f64 = 0.1;
 /// Mach number above which a warning is given.
 pub const MACH_WARN: f64 = 0.05;
 
+/// Smallest bubble diameter (lattice nodes) the paper found stable at its resolution
+/// (SPEC §4, §9); smaller ones get a warning.
+pub const PAPER_BUBBLE_MIN_NODES: f64 = 60.0;
+/// Nodes a bubble needs beyond its diameter: its diffuse interface, about two nodes each
+/// side (the set-up's tanh profile has width 2.5).
+pub const BUBBLE_INTERFACE_NODES: f64 = 4.0;
+/// Porosity assumed to estimate the deposit's height before pluviating it (the paper's).
+pub const POROSITY_ESTIMATE: f64 = 0.41;
+
+/// The deposit's height before pluviation: the grains' volume (diameters uniform in
+/// [d_min, d_max], so E[d³] = (d_max⁴ − d_min⁴) / (4 (d_max − d_min))) over the box's
+/// floor and the solid fraction 1 − n.
+pub fn deposit_height_estimate_m(cfg: &Config) -> f64 {
+    let g = &cfg.grains;
+    let (a, b) = (g.d_min_m, g.d_max_m);
+    let d3 = if b > a {
+        (b.powi(4) - a.powi(4)) / (4.0 * (b - a))
+    } else {
+        a.powi(3)
+    };
+    let [nx, ny, _] = cfg.domain.nodes;
+    let floor = nx as f64 * ny as f64 * cfg.domain.dx_m.powi(2);
+    g.count as f64 * std::f64::consts::PI / 6.0 * d3 / ((1.0 - POROSITY_ESTIMATE) * floor)
+}
+
 /// What `show NAME --json` reports under `derived`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Derived {
@@ -189,23 +214,48 @@ pub fn derive(cfg: &Config) -> Result<Derived, ConfigError> {
     let dur_proto = cfg.run.duration_s.unwrap_or(dur_model * cfg.domain.g_level);
     let lbm_steps = (dur_proto / cfg.domain.g_level / dt_lbm).ceil() as u64;
 
-    // Bubbles against the box.
+    // Bubbles against the box (SPEC §4, §9).
     let b = &cfg.bubbles;
-    let [nx, ny, _] = cfg.domain.nodes;
+    let [nx, ny, nz] = cfg.domain.nodes;
     if b.target_saturation < 1.0 {
-        let min_side = nx.min(ny) as f64;
-        if b.diameter_nodes + 4.0 > min_side {
+        let dia = b.diameter_nodes;
+        let lateral = nx.min(ny) as f64;
+        if dia + BUBBLE_INTERFACE_NODES > lateral {
             return Err(invalid(
                 "bubbles.diameter_nodes",
-                b.diameter_nodes,
-                &format!("<= {} (the lateral box minus an interface)", min_side - 4.0),
-                "a bubble must fit in the periodic box",
+                dia,
+                &format!(
+                    "<= {} (the lateral box min(nx, ny) = {lateral} minus an interface)",
+                    lateral - BUBBLE_INTERFACE_NODES
+                ),
+                "a bubble must fit in the periodic box, or it meets its own image and becomes a vapour layer",
             ));
         }
-        if b.diameter_nodes < 20.0 {
+        // The layers between the base wall (k = 0) and the pressure face (k = nz − 1).
+        let vertical = nz as f64 - 2.0;
+        if dia + BUBBLE_INTERFACE_NODES > vertical {
+            return Err(invalid(
+                "bubbles.diameter_nodes",
+                dia,
+                &format!(
+                    "<= {} (the fluid column domain.nodes[2] − 2 = {vertical} minus an interface)",
+                    vertical - BUBBLE_INTERFACE_NODES
+                ),
+                "a bubble must fit between the base wall and the top pressure face",
+            ));
+        }
+        let deposit = deposit_height_estimate_m(cfg) / dx;
+        if dia > deposit {
             warnings.push(format!(
-                "bubbles of {} nodes are small: the paper found bubbles under 60 nodes unstable",
-                b.diameter_nodes
+                "bubbles.diameter_nodes = {dia} exceeds the deposit's height (about {deposit:.0} nodes at porosity \
+                 {POROSITY_ESTIMATE}): the bubbles are cut at its surface"
+            ));
+        }
+        if dia < PAPER_BUBBLE_MIN_NODES {
+            warnings.push(format!(
+                "bubbles.diameter_nodes = {dia} is below the {PAPER_BUBBLE_MIN_NODES} nodes the paper found a \
+                 bubble needs to stay stable at its resolution: smaller ones may condense or grow before \
+                 shaking (see saturation_drift_before_shaking in summary.json)"
             ));
         }
     }
