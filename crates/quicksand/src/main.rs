@@ -9,7 +9,9 @@
 //!   message names its pid; nothing in the directory is touched);
 //! - 3: `run` stopped by SIGINT/SIGTERM (Ctrl-C) after finishing its step, with a
 //!   checkpoint written and outputs flushed: continue with `quicksand run --resume DIR`
-//!   (a second signal exits at once with 130, without a checkpoint);
+//!   (a second signal exits at once with 130, without a checkpoint); a stop during the
+//!   set-up (pluviation, equilibration) also exits with 3, promptly, but writes nothing
+//!   resumable and says so: run the scenario again;
 //! - 4: `run` stopped because the simulation became unstable (NaN, negative density, Mach
 //!   above `run.mach_limit`, grains leaving the box, runaway kinetic energy); the message
 //!   names the step, time, place and quantity, and the last good checkpoint is kept.

@@ -192,6 +192,13 @@ impl Pluviation {
 
     /// Rains the grains and settles them.
     pub fn run(&self) -> Result<Deposit, DemError> {
+        self.run_stoppable(&|| false)
+            .map(|d| d.expect("never asked to stop"))
+    }
+
+    /// As [`run`](Self::run), asking `stop` after every millisecond of model time whether
+    /// to give up; `None` when it did (a user's stop during a long pluviation).
+    pub fn run_stoppable(&self, stop: &dyn Fn() -> bool) -> Result<Option<Deposit>, DemError> {
         let mut dem = self.solver()?;
         let p = dem.particles();
         let g = self.g_level * G0;
@@ -206,6 +213,9 @@ impl Pluviation {
         let mut settled = false;
         let mut ratio = f64::INFINITY;
         while dem.time() < self.max_time_s {
+            if stop() {
+                return Ok(None);
+            }
             dem.step_n(check_every)?;
             ratio = dem.kinetic_energy() / n / scale;
             if dem.time() > fall_time && ratio < self.ke_tolerance {
@@ -217,12 +227,12 @@ impl Pluviation {
         let top = (0..pp.len())
             .map(|i| pp.x[i][2] + pp.radius[i])
             .fold(0.0, f64::max);
-        Ok(Deposit {
+        Ok(Some(Deposit {
             dem,
             settled,
             ke_ratio: ratio,
             top_m: top,
             d_mean_m: d_mean,
-        })
+        }))
     }
 }

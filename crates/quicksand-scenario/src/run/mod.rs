@@ -93,8 +93,9 @@ pub enum RunError {
         checkpoint: Option<PathBuf>,
     },
     /// The run was stopped through [`Control`] (a signal, or a step limit) after finishing
-    /// a step; with a checkpoint when it got as far as shaking.
-    #[error("{}", interrupted(*.step, *.total, *.time_s, .checkpoint.as_deref(), .run_dir))]
+    /// a step; with a checkpoint when it got as far as shaking. A stop during the set-up
+    /// ends it at once, with nothing resumable written.
+    #[error("{}", interrupted(*.step, *.total, *.time_s, .checkpoint.as_deref(), .run_dir, .phase))]
     Interrupted {
         /// Shaking steps done (0 when stopped during the set-up).
         step: u64,
@@ -102,6 +103,8 @@ pub enum RunError {
         time_s: f64,
         checkpoint: Option<PathBuf>,
         run_dir: PathBuf,
+        /// What the run was doing: "shaking", or the set-up's phase.
+        phase: String,
     },
 }
 
@@ -128,7 +131,14 @@ fn locked(dir: &Path, holder: &str) -> String {
     )
 }
 
-fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Path) -> String {
+fn interrupted(
+    step: u64,
+    total: u64,
+    time_s: f64,
+    ckpt: Option<&Path>,
+    dir: &Path,
+    phase: &str,
+) -> String {
     match ckpt {
         Some(p) => format!(
             "stopped after LBM step {step} of {total} (prototype t = {time_s:.4} s); checkpoint {}; \
@@ -136,7 +146,12 @@ fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Pa
             p.display(),
             dir.display()
         ),
-        None => "stopped during the set-up, before shaking: no checkpoint was written, run it again".into(),
+        None => format!(
+            "stopped during the set-up ({phase}), before shaking began: nothing resumable was written \
+             in {} (the first checkpoint comes with the first shaking step); run the scenario again \
+             to start over",
+            dir.display()
+        ),
     }
 }
 
@@ -145,7 +160,9 @@ fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Pa
 pub struct Control<'a> {
     /// When raised (e.g. by a SIGINT/SIGTERM handler), the run finishes the current LBM
     /// step, writes a checkpoint and its outputs, and returns [`RunError::Interrupted`].
-    /// Checked before every step of the equilibration and of the shaking.
+    /// Checked before every shaking step; during the set-up (every millisecond of model
+    /// time of the pluviation, between its phases and before every equilibration step) it
+    /// ends the run at once, without a checkpoint.
     pub stop: Option<&'a AtomicBool>,
     /// Stop as if `stop` were raised once this many shaking steps are done (tests, and
     /// running a long scenario in pieces).

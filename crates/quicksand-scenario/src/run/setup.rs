@@ -75,12 +75,14 @@ pub(crate) fn fluid_state<L: Lattice>(
     })
 }
 
-/// Pluviates the deposit and rebuilds its solver at the run's time step and contact law.
+/// Pluviates the deposit and rebuilds its solver at the run's time step and contact law;
+/// `None` when `stop` asked it to give up.
 pub(crate) fn deposit(
     cfg: &Config,
     d: &Derived,
     gravity: FluidGravity,
-) -> Result<(Dem, f64), RunError> {
+    stop: &dyn Fn() -> bool,
+) -> Result<Option<(Dem, f64)>, RunError> {
     let [nx, ny, nz] = cfg.domain.nodes;
     let dx = cfg.domain.dx_m;
     let (lx, ly) = (nx as f64 * dx, ny as f64 * dx);
@@ -102,7 +104,9 @@ pub(crate) fn deposit(
         seed: cfg.deposit.seed,
         ..Default::default()
     };
-    let dep = pluv.run()?;
+    let Some(dep) = pluv.run_stoppable(stop)? else {
+        return Ok(None);
+    };
     if !dep.settled {
         return Err(RunError::Setup(format!(
             "the pluviated deposit did not settle (kinetic energy ratio {:.3e} > deposit.settle_ke_ratio = {:.1e})",
@@ -128,7 +132,10 @@ pub(crate) fn deposit(
     for w in particles.w.iter_mut() {
         *w = [0.0; 3];
     }
-    Ok((grain_solver(cfg, d, gravity, particles)?, dep.d_mean_m))
+    Ok(Some((
+        grain_solver(cfg, d, gravity, particles)?,
+        dep.d_mean_m,
+    )))
 }
 
 fn contact_params(cfg: &Config) -> ContactParams {

@@ -317,6 +317,16 @@ fn set_up<L: Lattice, T: Real>(
     for w in &d.warnings {
         log("warning", w.clone());
     }
+    // A stop during the set-up ends the run at once: nothing resumable exists before the
+    // first shaking step's checkpoint.
+    let stopped = |phase: String| RunError::Interrupted {
+        step: 0,
+        total: d.lbm_steps,
+        time_s: 0.0,
+        checkpoint: None,
+        run_dir: out.to_path_buf(),
+        phase,
+    };
     let n_level = cfg.domain.g_level;
     let gravity = gravity(cfg);
     let pot = derived::potential(cfg);
@@ -327,7 +337,12 @@ fn set_up<L: Lattice, T: Real>(
     let fs = setup::fluid_state::<L>(cfg, pot)?;
     let units = derived::units(cfg, fs.rho_liquid)?;
     log("setup", format!("pluviating {} grains", cfg.grains.count));
-    let (dem, d_mean) = setup::deposit(cfg, d, gravity)?;
+    let Some((dem, d_mean)) = setup::deposit(cfg, d, gravity, &|| control.stop_requested())? else {
+        return Err(stopped("pluviation".into()));
+    };
+    if control.stop_requested() {
+        return Err(stopped("after the pluviation".into()));
+    }
     let (mut sys, base) = setup::coupled::<L, T>(cfg, &units, &fs, pot, dem, gravity)?;
     let (surface0, top_set) = probes::surface_m(&sys.dem, d_mean);
     let surface_lu = units.length_to_lu(surface0) + 0.5;
@@ -346,13 +361,7 @@ fn set_up<L: Lattice, T: Real>(
     let eq = cfg.run.equilibration_steps as u64;
     for k in 0..eq {
         if control.stop_requested() {
-            return Err(RunError::Interrupted {
-                step: 0,
-                total: d.lbm_steps,
-                time_s: 0.0,
-                checkpoint: None,
-                run_dir: out.to_path_buf(),
-            });
+            return Err(stopped(format!("equilibration step {k} of {eq}")));
         }
         sys.step()?;
         if k % 200 == 0 {
@@ -546,6 +555,7 @@ fn shake<L: Lattice, T: Real>(
                 time_s: t_proto,
                 checkpoint: ses.last_checkpoint.clone(),
                 run_dir: ses.out.to_path_buf(),
+                phase: "shaking".into(),
             });
         }
     }

@@ -2,7 +2,8 @@
 //! one scenario, with a progress bar on a terminal and periodic plain lines otherwise.
 //!
 //! SIGINT and SIGTERM (and SIGHUP) raise a stop flag: the run finishes its LBM step,
-//! writes a checkpoint and its outputs, and the binary exits with code 3. A second signal
+//! writes a checkpoint and its outputs, and the binary exits with code 3 (during the
+//! set-up, before shaking, it exits with 3 at once and writes nothing resumable). A second signal
 //! exits at once (130); the checkpoint files are written atomically, so none is torn.
 //!
 //! A run holds its directory's lock (`DIR/.lock`) while it runs: a second `run` or
@@ -89,7 +90,10 @@ fn install_stop_handler() -> anyhow::Result<()> {
             eprintln!("quicksand: second signal, exiting without a checkpoint");
             std::process::exit(130);
         }
-        eprintln!("quicksand: stopping after this LBM step (checkpoint, then exit 3); signal again to abort");
+        eprintln!(
+            "quicksand: stopping after this LBM step (checkpoint, then exit 3; during the set-up at once, \
+             without one); signal again to abort"
+        );
     })?;
     Ok(())
 }
