@@ -20,9 +20,13 @@
 //! - [`resume`] continues a run directory from its newest loadable checkpoint (older ones
 //!   are used when newer ones are damaged, with the reason), cutting every series back to
 //!   the rows the checkpoint counted, so the finished series are byte-identical to an
-//!   uninterrupted run's.
+//!   uninterrupted run's;
+//! - a run holds the lock of its directory (`DIR/.lock`, [`lock`]) from its start to its
+//!   end, so a second run or resume into the same directory is refused
+//!   ([`RunError::Locked`]) before it writes anything.
 
 mod health;
+mod lock;
 pub mod measure;
 mod probes;
 mod setup;
@@ -31,6 +35,7 @@ pub mod small_strain;
 mod state;
 
 pub use health::KE_FACTOR;
+pub use lock::LOCK_FILE;
 pub use probes::{Sample, Slab};
 pub use setup::{saturation, FluidState};
 
@@ -71,6 +76,13 @@ pub enum RunError {
     Io(#[from] std::io::Error),
     #[error("set-up: {0}")]
     Setup(String),
+    /// Another process holds the run directory's lock (see [`LOCK_FILE`]).
+    #[error("{}", locked(.dir, .holder))]
+    Locked {
+        dir: PathBuf,
+        /// What the lock file says about its holder ("pid N on HOST"), or empty.
+        holder: String,
+    },
     /// The run became unstable; the message names the step, time, place and quantity, and
     /// the last good checkpoint (none of the bad state is written).
     #[error("unstable at LBM step {step} (prototype t = {time_s:.4} s): {what}; {}", last_good(.checkpoint.as_deref()))]
@@ -82,8 +94,9 @@ pub enum RunError {
         checkpoint: Option<PathBuf>,
     },
     /// The run was stopped through [`Control`] (a signal, or a step limit) after finishing
-    /// a step; with a checkpoint when it got as far as shaking.
-    #[error("{}", interrupted(*.step, *.total, *.time_s, .checkpoint.as_deref(), .run_dir))]
+    /// a step; with a checkpoint when it got as far as shaking. A stop during the set-up
+    /// ends it at once, with nothing resumable written.
+    #[error("{}", interrupted(*.step, *.total, *.time_s, .checkpoint.as_deref(), .run_dir, .phase))]
     Interrupted {
         /// Shaking steps done (0 when stopped during the set-up).
         step: u64,
@@ -91,6 +104,8 @@ pub enum RunError {
         time_s: f64,
         checkpoint: Option<PathBuf>,
         run_dir: PathBuf,
+        /// What the run was doing: "shaking", or the set-up's phase.
+        phase: String,
     },
 }
 
@@ -101,7 +116,30 @@ fn last_good(ckpt: Option<&Path>) -> String {
     }
 }
 
-fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Path) -> String {
+fn locked(dir: &Path, holder: &str) -> String {
+    let who = if holder.is_empty() {
+        "another process".to_string()
+    } else {
+        format!("another process ({holder})")
+    };
+    format!(
+        "the run directory {} is in use: {who} holds its lock {}; wait for that run to end, \
+         stop it (Ctrl-C writes a checkpoint) or choose another --out. The lock is released \
+         by the kernel when its process ends, even by a crash, so a {LOCK_FILE} file left \
+         behind never blocks a run",
+        dir.display(),
+        dir.join(LOCK_FILE).display()
+    )
+}
+
+fn interrupted(
+    step: u64,
+    total: u64,
+    time_s: f64,
+    ckpt: Option<&Path>,
+    dir: &Path,
+    phase: &str,
+) -> String {
     match ckpt {
         Some(p) => format!(
             "stopped after LBM step {step} of {total} (prototype t = {time_s:.4} s); checkpoint {}; \
@@ -109,7 +147,12 @@ fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Pa
             p.display(),
             dir.display()
         ),
-        None => "stopped during the set-up, before shaking: no checkpoint was written, run it again".into(),
+        None => format!(
+            "stopped during the set-up ({phase}), before shaking began: nothing resumable was written \
+             in {} (the first checkpoint comes with the first shaking step); run the scenario again \
+             to start over",
+            dir.display()
+        ),
     }
 }
 
@@ -118,7 +161,9 @@ fn interrupted(step: u64, total: u64, time_s: f64, ckpt: Option<&Path>, dir: &Pa
 pub struct Control<'a> {
     /// When raised (e.g. by a SIGINT/SIGTERM handler), the run finishes the current LBM
     /// step, writes a checkpoint and its outputs, and returns [`RunError::Interrupted`].
-    /// Checked before every step of the equilibration and of the shaking.
+    /// Checked before every shaking step; during the set-up (every millisecond of model
+    /// time of the pluviation, between its phases and before every equilibration step) it
+    /// ends the run at once, without a checkpoint.
     pub stop: Option<&'a AtomicBool>,
     /// Stop as if `stop` were raised once this many shaking steps are done (tests, and
     /// running a long scenario in pieces).
@@ -180,22 +225,27 @@ pub struct ScenarioSummary {
 pub fn run(
     cfg: &Config,
     out: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
 ) -> Result<ScenarioSummary, RunError> {
     run_with_control(cfg, out, progress, &Control::default())
 }
 
-/// As [`run`], stoppable through `control`.
+/// As [`run`], stoppable through `control`. The whole run works in a pool of
+/// `run.threads` threads (`progress` is called from one of them).
 pub fn run_with_control(
     cfg: &Config,
     out: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
     control: &Control<'_>,
 ) -> Result<ScenarioSummary, RunError> {
+    std::fs::create_dir_all(out)?;
+    let _lock = take_lock(out, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
-    quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
-        "f32" => shake::fresh::<L, f32>(cfg, out, progress, control),
-        _ => shake::fresh::<L, f64>(cfg, out, progress, control),
+    pool(cfg.run.threads)?.install(|| {
+        quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
+            "f32" => shake::fresh::<L, f32>(cfg, out, progress, control),
+            _ => shake::fresh::<L, f64>(cfg, out, progress, control),
+        })
     })
 }
 
@@ -205,7 +255,7 @@ pub fn run_with_control(
 /// checkpoint counted and continued, so a resumed run's series equal an uninterrupted one's.
 pub fn resume(
     dir: &Path,
-    progress: &mut dyn FnMut(Progress<'_>),
+    progress: &mut (dyn FnMut(Progress<'_>) + Send),
     control: &Control<'_>,
 ) -> Result<ScenarioSummary, RunError> {
     let path = dir.join("config.toml");
@@ -223,11 +273,47 @@ pub fn resume(
             path.display()
         ))
     })?;
+    // Locked only once it is known to be a run directory (no `.lock` left in a mistyped
+    // directory), and before anything in it is renamed, cut back or written.
+    let _lock = take_lock(dir, progress)?;
     let kind = LatticeKind::parse(&cfg.fluid.lattice).expect("validated");
-    quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
-        "f32" => shake::resumed::<L, f32>(&cfg, dir, progress, control),
-        _ => shake::resumed::<L, f64>(&cfg, dir, progress, control),
+    pool(cfg.run.threads)?.install(|| {
+        quicksand_lbm::with_lattice!(kind, L => match cfg.fluid.precision.as_str() {
+            "f32" => shake::resumed::<L, f32>(&cfg, dir, progress, control),
+            _ => shake::resumed::<L, f64>(&cfg, dir, progress, control),
+        })
     })
+}
+
+/// The run's worker pool: `threads` threads, 0 meaning rayon's default (all cores, or
+/// `RAYON_NUM_THREADS` when set). Every parallel loop of the run executes in it, and
+/// `run.json` records its size.
+fn pool(threads: usize) -> Result<rayon::ThreadPool, RunError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            RunError::Setup(format!(
+                "run.threads = {threads}: cannot start the worker threads: {e}"
+            ))
+        })
+}
+
+/// The lock of run directory `dir`, held until the returned guard is dropped.
+fn take_lock(
+    dir: &Path,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<Option<lock::RunLock>, RunError> {
+    let (guard, warning) = lock::RunLock::acquire(dir)?;
+    if let Some(message) = warning {
+        progress(Progress {
+            phase: "warning",
+            step: 0,
+            total: 0,
+            message,
+        });
+    }
+    Ok(guard)
 }
 
 fn epoch_s() -> f64 {
