@@ -11,15 +11,24 @@
 //! 50 × 50 × 190 mm deposit), so as many as fit at 0.3 are used and the grain stages
 //! (mapping, momentum exchange, Shan–Chen, DEM) are scaled linearly to 3100 grains for the
 //! projection. lbm_steps = (25 s prototype shaking / N = 30) / δt_LBM.
+//!
+//! `--packed`: the demo scenario's case instead (`demo-s100`: 36 × 36 × 150 nodes at
+//! δx = 0.833 mm, f64 populations, D3Q15, TRT τ = 1, Λ = 3/16, Guo forcing, Shan–Chen
+//! liquid, wetting grains, 450 grains of 4.8–7.2 mm, N_sub = 10), with the grains
+//! pluviated and settled by the DEM (solid fraction ≈ 0.6 in the bed) and then put at
+//! rest: in a packed bed most fluid nodes are next to a solid, which the falling cloud
+//! does not show. The report also gives a digest of the final populations and grain
+//! positions, so two builds can be checked for identical results.
 
 use std::time::Instant;
 
 use quicksand_dem::deposit::pluviation::Pluviation;
-use quicksand_dem::{Dem, DemParams, Domain, Wall, G0};
+use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Wall, G0};
+use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::collision::MAGIC_DEFAULT;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
-use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
+use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, Lattice, Real, ShanChen, D3Q15};
 use quicksand_report::Report;
 
 use crate::coupling::CouplingParams;
@@ -33,6 +42,8 @@ use crate::subcycle;
 pub struct BenchInput {
     /// Full paper lattice and projection.
     pub paper: bool,
+    /// The demo scenario's packed bed (settled grains) instead of the falling cloud.
+    pub packed: bool,
     /// Timed steps.
     pub steps: usize,
 }
@@ -44,6 +55,9 @@ const PAPER_GRAINS: f64 = 3100.0;
 pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
     if inp.steps == 0 {
         return Err(CouplingError::invalid("steps", 0, ">= 1"));
+    }
+    if inp.packed {
+        return run_packed(inp);
     }
     let n = 103;
     let nz = if inp.paper { 480 } else { 120 };
@@ -125,34 +139,19 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         RHO_L,
         CouplingParams::default(),
     )?;
-    // Warm-up (first mapping of the links, page faults).
-    sys.step()?;
-    let t0 = *sys.times();
-    let wall = Instant::now();
-    for _ in 0..inp.steps {
-        sys.step()?;
-    }
-    let wall_s = wall.elapsed().as_secs_f64();
-    let t1 = *sys.times();
-    let per = |a: f64, b: f64| 1e3 * (a - b) / inp.steps as f64;
-    let lbm = per(t1.lbm, t0.lbm);
-    let sc = per(t1.shan_chen, t0.shan_chen);
-    let map = per(t1.mapping, t0.mapping);
-    let me = per(t1.momentum_exchange, t0.momentum_exchange);
-    let dem = per(t1.dem, t0.dem);
-    let ms_per_step = 1e3 * wall_s / inp.steps as f64;
-    let coupling_fraction = (sc + map + me + dem) / lbm;
+    let split = timed_steps(&mut sys, inp.steps)?;
+    let (lbm, sc, map, me, dem) = (
+        split.lbm,
+        split.shan_chen,
+        split.mapping,
+        split.momentum_exchange,
+        split.dem,
+    );
     let mut r = Report::new("bench-coupled");
-    r.metric("ms_per_step", ms_per_step)
-        .metric(
-            "split",
-            serde_json::json!({"lbm": lbm, "shan_chen": sc, "mapping": map,
-                "momentum_exchange": me, "dem": dem, "unit": "ms per LBM step"}),
-        )
-        .metric("mlups", grid.n() as f64 / (lbm * 1e3))
-        .metric("grains", grains as u64)
+    split.report(&mut r, grid.n());
+    r.metric("grains", grains as u64)
         .metric("mass_drift", sys.mass_drift());
-    r.check_max("coupling_fraction", coupling_fraction, 0.5);
+    r.check_max("coupling_fraction", split.coupling_fraction(), 0.5);
     r.input("lattice", format!("{n} x {n} x {nz}, d3q15, f32"))
         .input("nodes_per_mean_diameter", units.length_to_lu(6e-3))
         .input("tau", tau)
@@ -185,5 +184,208 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
             );
     }
     r.why("coupling_fraction = (shan_chen + mapping + momentum_exchange + dem) / lbm, target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)");
+    Ok(r)
+}
+
+/// Per-step wall times of the timed steps, ms.
+struct Split {
+    ms_per_step: f64,
+    lbm: f64,
+    shan_chen: f64,
+    mapping: f64,
+    momentum_exchange: f64,
+    dem: f64,
+}
+
+impl Split {
+    fn coupling_fraction(&self) -> f64 {
+        (self.shan_chen + self.mapping + self.momentum_exchange + self.dem) / self.lbm
+    }
+
+    fn report(&self, r: &mut Report, nodes: usize) {
+        r.metric("ms_per_step", self.ms_per_step)
+            .metric(
+                "split",
+                serde_json::json!({"lbm": self.lbm, "shan_chen": self.shan_chen,
+                    "mapping": self.mapping, "momentum_exchange": self.momentum_exchange,
+                    "dem": self.dem, "unit": "ms per LBM step"}),
+            )
+            .metric("mlups", nodes as f64 / (self.lbm * 1e3));
+    }
+}
+
+/// One warm-up step (first mapping of the links, page faults), then `steps` timed ones.
+fn timed_steps<L: Lattice, T: Real>(
+    sys: &mut CoupledSystem<L, T>,
+    steps: usize,
+) -> Result<Split, CouplingError> {
+    sys.step()?;
+    let t0 = *sys.times();
+    let wall = Instant::now();
+    for _ in 0..steps {
+        sys.step()?;
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    let t1 = *sys.times();
+    let per = |a: f64, b: f64| 1e3 * (a - b) / steps as f64;
+    Ok(Split {
+        ms_per_step: 1e3 * wall_s / steps as f64,
+        lbm: per(t1.lbm, t0.lbm),
+        shan_chen: per(t1.shan_chen, t0.shan_chen),
+        mapping: per(t1.mapping, t0.mapping),
+        momentum_exchange: per(t1.momentum_exchange, t0.momentum_exchange),
+        dem: per(t1.dem, t0.dem),
+    })
+}
+
+/// FNV-1a over the bits of every population and every grain position and velocity: equal
+/// digests mean (up to a collision) identical results.
+fn digest<L: Lattice, T: Real>(sys: &CoupledSystem<L, T>) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: f64| {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for v in sys.fluid.populations() {
+        eat(v.to_f64());
+    }
+    let p = sys.dem.particles();
+    for i in 0..p.len() {
+        for c in 0..3 {
+            eat(p.x[i][c]);
+            eat(p.v[i][c]);
+            eat(p.w[i][c]);
+        }
+    }
+    format!("{h:016x}")
+}
+
+/// `bench coupled --packed`: the demo scenario's lattice, fluid and grains, settled.
+fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
+    let (nx, nz) = (36, 150);
+    let dx = 0.03 / nx as f64;
+    let g_level = 30.0;
+    let tau = 1.0;
+    let rho_l = RHO_L;
+    let units = Units::from_tau(
+        &UnitsParams {
+            dx_m: dx,
+            nu_m2_s: 5.0 / 1000.0,
+            rho_liquid_kg_m3: 1000.0,
+            rho_liquid_lattice: rho_l,
+            g_level,
+        },
+        tau,
+    )?;
+    let grains = 450;
+    let contact = ContactParams::default();
+    let settle = Instant::now();
+    let dep = Pluviation {
+        box_xy_m: [nx as f64 * dx; 2],
+        grains,
+        g_level,
+        buoyancy_fluid_density_kg_m3: 1000.0,
+        contact,
+        cloud_solid_fraction: 0.3,
+        // A bed at rest is all the bench needs; the run settles further (1e-6).
+        ke_tolerance: 1e-4,
+        seed: 1,
+        ..Default::default()
+    }
+    .run()?;
+    let settle_s = settle.elapsed().as_secs_f64();
+    let mut particles = dep.dem.particles().clone();
+    particles.v.iter_mut().for_each(|v| *v = [0.0; 3]);
+    particles.w.iter_mut().for_each(|w| *w = [0.0; 3]);
+    let n_sub = 10;
+    let g = [0.0, 0.0, -g_level * G0];
+    let dem = Dem::new(
+        particles,
+        vec![Wall::floor(0.0)],
+        Domain::periodic_xy(nx as f64 * dx, nx as f64 * dx),
+        DemParams {
+            contact,
+            dt_s: subcycle::dem_dt_s(&units, n_sub),
+            gravity_m_s2: g,
+            buoyancy_fluid_density_kg_m3: FluidGravity::Off.dem_buoyancy_density(&units, rho_l),
+            skin_m: None,
+        },
+    )?;
+    let grid = Grid::new(nx, nx, nz);
+    let mut fluid = Fluid::<D3Q15, f64>::new(
+        grid,
+        FluidParams {
+            collision: Collision::Trt {
+                tau,
+                magic: MAGIC_DEFAULT,
+            },
+            forcing: Forcing::Guo,
+            shan_chen: Some(ShanChen {
+                g: -5.2,
+                potential: Potential::Exponential {
+                    psi0: 1.0,
+                    rho0: 1.0,
+                },
+                rho_wall: rho_l,
+            }),
+            accel: FluidGravity::Off.fluid_accel_lu(&units, g),
+            top_density: Some(rho_l),
+        },
+    )?;
+    fluid.init_with(|_, _, _| (rho_l, [0.0; 3]));
+    let base = fluid.add_body(BodyMotion::STATIC);
+    for y in 0..nx {
+        for x in 0..nx {
+            fluid.set_solid(grid.idx(x, y, 0), base);
+        }
+    }
+    let mut sys = CoupledSystem::new(
+        fluid,
+        dem,
+        units,
+        LatticeFrame {
+            origin_lu: [0.0, 0.0, 0.5],
+        },
+        FluidGravity::Off,
+        rho_l,
+        CouplingParams {
+            fallback_density: rho_l,
+            reference_density: Some(rho_l),
+            virtual_mass_coefficient: 1.0,
+            ..Default::default()
+        },
+    )?;
+    let split = timed_steps(&mut sys, inp.steps)?;
+    let flags = sys.fluid.node_flags();
+    let count = |f: u8| flags.iter().filter(|&&v| v == f).count() as u64;
+    let mut r = Report::new("bench-coupled-packed");
+    split.report(&mut r, grid.n());
+    r.metric("grains", grains as u64)
+        .metric("plain_nodes", count(0))
+        .metric("near_nodes", count(1))
+        .metric("solid_nodes", count(2))
+        .metric("bed_top_m", dep.top_m)
+        .metric("settle_s", settle_s)
+        .metric("mass_drift", sys.mass_drift())
+        .metric("digest", digest(&sys));
+    r.check_max("coupling_fraction", split.coupling_fraction(), 0.5);
+    r.input("lattice", format!("{nx} x {nx} x {nz}, d3q15, f64"))
+        .input("nodes_per_mean_diameter", units.length_to_lu(6e-3))
+        .input("tau", tau)
+        .input("dt_lbm_s", units.dt_s())
+        .input("n_sub", n_sub as u64)
+        .input("steps", inp.steps as u64)
+        .input("threads", rayon::current_num_threads() as u64)
+        .input(
+            "fluid",
+            "Shan-Chen exp psi, G = -5.2, rho_l = 2 (lattice), wetting grains, TRT, Guo",
+        )
+        .input(
+            "grains_source",
+            "450 grains pluviated and settled (kinetic energy ratio 1e-4), then at rest",
+        );
+    r.why("the demo scenario's packed bed: coupling_fraction = (shan_chen + mapping + momentum_exchange + dem) / lbm, target <= 0.5 (SPEC §7); digest: FNV-1a of the final populations and grain states, equal across builds that give identical results");
     Ok(r)
 }

@@ -64,6 +64,10 @@ pub enum CouplingBench {
         /// Full paper lattice (103 × 103 × 480) and a projection of one paper case.
         #[arg(long)]
         paper: bool,
+        /// The demo scenario's case (36 × 36 × 150, f64, 450 grains) with a settled,
+        /// packed bed, and a digest of the results.
+        #[arg(long, conflicts_with = "paper")]
+        packed: bool,
         /// Timed LBM steps (default 20, or 5 with --paper).
         #[arg(long)]
         steps: Option<usize>,
@@ -72,13 +76,21 @@ pub enum CouplingBench {
 
 pub fn bench(b: CouplingBench) -> anyhow::Result<Report> {
     match b {
-        CouplingBench::Coupled { paper, steps } => {
+        CouplingBench::Coupled {
+            paper,
+            packed,
+            steps,
+        } => {
             let steps = steps.unwrap_or(if paper { 5 } else { 20 });
             if steps == 0 {
                 anyhow::bail!("--steps = 0 is out of range: must be >= 1");
             }
             Ok(quicksand_coupling::bench::run(
-                &quicksand_coupling::bench::BenchInput { paper, steps },
+                &quicksand_coupling::bench::BenchInput {
+                    paper,
+                    packed,
+                    steps,
+                },
             )?)
         }
     }
