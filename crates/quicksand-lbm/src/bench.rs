@@ -172,6 +172,14 @@ pub fn run(inp: &LbmBenchInput) -> Result<Report, LbmError> {
         .input("n", inp.n as u64)
         .input("steps", inp.steps as u64)
         .input("shan_chen", inp.shan_chen)
+        .input(
+            "kernels",
+            if crate::vector_kernels() {
+                "avx512"
+            } else {
+                "portable"
+            },
+        )
         .input("threads", rayon::current_num_threads() as u64);
     r.metric("mlups", mlups)
         .metric("bandwidth_gbs", bandwidth)

@@ -23,6 +23,19 @@ mod stream_collide;
 pub mod units;
 pub mod verify;
 
+/// Lets the step use the AVX-512 kernels where the CPU has them (the default), or forces
+/// the portable kernels (`false`). Both give the same bits for every non-zero value
+/// (`tests/vector_kernels.rs`); the switch exists for comparisons and benchmarks, and is
+/// process-wide.
+pub fn set_vector_kernels(on: bool) {
+    collision::avx512::ENABLED.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether steps use the AVX-512 kernels now (enabled and supported by this CPU).
+pub fn vector_kernels() -> bool {
+    collision::avx512::available()
+}
+
 pub use collision::Collision;
 pub use error::LbmError;
 pub use fluid::{Fluid, FluidParams, ShanChen};

@@ -14,14 +14,15 @@ use rayon::prelude::*;
 
 use crate::boundary::bounce_back::{gather_in_row, gather_node, source_rows};
 use crate::boundary::{BodyMotion, FLUID};
+use crate::collision::avx512::{self, collide_chunk};
 use crate::collision::node::{collide, Chunk};
 use crate::collision::Rates;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
 
-/// Nodes per chunk of the fast path.
-const W: usize = 16;
+/// Nodes per chunk of the fast path: one AVX-512 vector of f64.
+const W: usize = avx512::LANES;
 
 /// Node flags: plain fluid, fluid next to a solid (bounce-back links), solid.
 pub(crate) const PLAIN: u8 = 0;
@@ -117,12 +118,51 @@ fn load_chunk<T: Real>(dst: &mut [f64; W], src: &[T]) {
     }
 }
 
+/// Stores the lanes of `mask` of a chunk at `dst`: whole aligned chunks with streaming
+/// stores when `simd`.
+///
+/// # Safety
+/// `dst..dst + W` is in bounds and written by no other task.
 #[inline(always)]
-fn store_chunk<T: Real>(dst: &mut [T], src: &[f64; W]) {
-    let dst = &mut dst[..W];
-    for l in 0..W {
-        dst[l] = T::from_f64(src[l]);
+unsafe fn store_chunk<T: Real>(simd: bool, dst: *mut T, src: &[f64; W], mask: u8) {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` only where AVX-512F is available; bounds by the caller.
+        unsafe { avx512::store(dst, src, mask) };
+        return;
     }
+    let _ = simd;
+    for l in 0..W {
+        if mask & (1 << l) != 0 {
+            // SAFETY: bounds by the caller.
+            unsafe { dst.add(l).write(T::from_f64(src[l])) };
+        }
+    }
+}
+
+/// The chunks of W nodes that cover x = 1..nx−1 of a row whose first destination element
+/// has element phase `phase` (mod W), with the lanes each one stores: a head chunk at
+/// x = 1 up to the first aligned origin, aligned chunks, and a tail chunk ending at
+/// nx − 1. Chunks may overlap; each node is stored by exactly one of them. Needs
+/// nx ≥ W + 2.
+#[inline(always)]
+fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8)> {
+    let full = ((1u32 << W) - 1) as u8;
+    // First x ≥ 1 with (phase + x) % W == 0.
+    let mut a = (W - phase) % W;
+    if a == 0 {
+        a = W;
+    }
+    let head = (a > 1).then(|| (1, ((1u32 << (a - 1)) - 1) as u8));
+    let n_aligned = (nx - 1 - a) / W;
+    let end = a + n_aligned * W;
+    let tail = (end < nx - 1).then(|| {
+        let x0 = nx - 1 - W;
+        (x0, ((full as u32) << (end - x0)) as u8)
+    });
+    head.into_iter()
+        .chain((0..n_aligned).map(move |k| (a + k * W, full)))
+        .chain(tail)
 }
 
 /// One fused stream–collide step over the whole box, writing `dst`.
@@ -135,10 +175,15 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     assert_eq!(dst.len(), L::Q * grid.n());
     assert!(grid.nx >= 3 && grid.ny >= 1 && grid.nz >= 1);
     let out = SyncPtr(dst.as_mut_ptr());
+    let simd = avx512::available();
     (0..grid.nz).into_par_iter().for_each(|z| {
         for y in 0..grid.ny {
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
-            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, y, z) };
+            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
+        }
+        if simd {
+            // Streaming stores are weakly ordered: make them visible before the task ends.
+            avx512::store_fence();
         }
     });
 }
@@ -150,6 +195,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
     out: SyncPtr<T>,
     moments: Option<&Moments<'_>>,
+    simd: bool,
     y: usize,
     z: usize,
 ) {
@@ -173,41 +219,16 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         psi_row[i] = grid.idx(0, wrap(y, e[1], grid.ny), wrap(z, e[2], grid.nz));
     }
     let mut fc = [[0.0f64; W]; Q_MAX];
-    // Chunks cover 1..nx−1; the last one is shifted back to end at nx − 1 and may redo a
-    // few nodes, which only rewrites the same values (the step reads `src` only).
-    let mut next = 1;
-    while next < nx - 1 {
-        let x0 = next.min(nx - 1 - W);
-        next = x0 + W;
+    // Element phase of the row start in the destination: chunks whose first element is a
+    // multiple of W store whole aligned vectors, which can bypass the cache.
+    let phase = (out.0 as usize / std::mem::size_of::<T>() + base) % W;
+    let mut src_at = [0usize; Q_MAX];
+    for (x0, mask) in chunks(phase, nx) {
         for i in 0..L::Q {
-            let start = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
-            load_chunk(&mut fc[i], &inp.src[start..start + W]);
+            src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
         }
-        // Lanes next to a solid redo their gather with bounce-back; solid lanes are
-        // collided as garbage and then restored below (they keep their populations).
         let flags = &inp.flags[base + x0..base + x0 + W];
         let special = flagged && flags.iter().any(|&f| f != PLAIN);
-        if special {
-            for l in 0..W {
-                if flags[l] == NEAR {
-                    let mut g = [0.0f64; Q_MAX];
-                    gather_in_row::<L, T>(
-                        grid,
-                        inp.src,
-                        inp.owner,
-                        inp.bodies,
-                        &src_row,
-                        x0 + l,
-                        y,
-                        z,
-                        &mut g,
-                    );
-                    for i in 0..L::Q {
-                        fc[i][l] = g[i];
-                    }
-                }
-            }
-        }
         let mut force = [[0.0f64; W]; 3];
         if SC {
             let pc = &inp.psi[base + x0..base + x0 + W];
@@ -234,9 +255,70 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
         }
+        #[cfg(target_arch = "x86_64")]
+        if simd && !special {
+            // Plain chunk: straight from `src` through the registers into `dst`.
+            // SAFETY: AVX-512 checked by the caller; the source ranges lie in `src` (bounds
+            // checked inside); this task owns row (y, z) of `out`, [base + x0, + W) of it.
+            let (rho, u) = unsafe {
+                avx512::plain_chunk::<L, T, FORCING>(
+                    inp.src,
+                    &src_at,
+                    out.0,
+                    base + x0,
+                    n,
+                    &force,
+                    inp.accel,
+                    &inp.rates,
+                    mask,
+                )
+            };
+            if let Some(m) = moments {
+                let (mut rho_c, mut u_c) = ([0.0f64; W], [[0.0f64; W]; 3]);
+                avx512::spill(rho, u, &mut rho_c, &mut u_c);
+                for l in 0..W {
+                    if mask & (1 << l) != 0 {
+                        // SAFETY: node base + x0 + l of this task's row.
+                        unsafe {
+                            m.rho.write(base + x0 + l, rho_c[l]);
+                            m.u.write(base + x0 + l, [u_c[0][l], u_c[1][l], u_c[2][l]]);
+                        }
+                    }
+                }
+            }
+            continue;
+        }
+        for i in 0..L::Q {
+            load_chunk(&mut fc[i], &inp.src[src_at[i]..src_at[i] + W]);
+        }
+        // Lanes next to a solid redo their gather with bounce-back; solid lanes are
+        // collided as garbage and then restored below (they keep their populations).
+        if special {
+            for l in 0..W {
+                if flags[l] == NEAR {
+                    let mut g = [0.0f64; Q_MAX];
+                    gather_in_row::<L, T>(
+                        grid,
+                        inp.src,
+                        inp.owner,
+                        inp.bodies,
+                        &src_row,
+                        x0 + l,
+                        y,
+                        z,
+                        &mut g,
+                    );
+                    for i in 0..L::Q {
+                        fc[i][l] = g[i];
+                    }
+                }
+            }
+        }
         let mut rho_c = [0.0f64; W];
         let mut u_c = [[0.0f64; W]; 3];
-        collide::<L, FORCING, W>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
+        collide_chunk::<L, FORCING>(
+            simd, &mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c,
+        );
         if special {
             for l in 0..W {
                 if flags[l] == SOLID {
@@ -249,12 +331,11 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         for i in 0..L::Q {
             let d = i * n + base + x0;
             // SAFETY: this task owns row (y, z); [d, d + W) lies inside it.
-            let dst = unsafe { std::slice::from_raw_parts_mut(out.0.add(d), W) };
-            store_chunk(dst, &fc[i]);
+            unsafe { store_chunk(simd, out.0.add(d), &fc[i], mask) };
         }
         if let Some(m) = moments {
             for l in 0..W {
-                if special && flags[l] == SOLID {
+                if mask & (1 << l) == 0 || (special && flags[l] == SOLID) {
                     continue;
                 }
                 unsafe {

@@ -2,6 +2,7 @@
 //! f_i' = f_i − ω⁺ (f_i⁺ − f_i^{eq+}) − ω⁻ (f_i⁻ − f_i^{eq−}); BGK is the case ω⁺ = ω⁻,
 //! which reproduces f_i − ω (f_i − f_i^eq) exactly, so one kernel serves both.
 
+pub(crate) mod avx512;
 mod bgk;
 pub(crate) mod node;
 mod trt;

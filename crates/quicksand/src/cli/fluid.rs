@@ -125,6 +125,9 @@ pub struct LbmBenchArgs {
     /// Include the Shan–Chen interaction (ψ pass and force).
     #[arg(long)]
     pub shan_chen: bool,
+    /// Use the portable kernels instead of the AVX-512 ones (same results; for comparison).
+    #[arg(long)]
+    pub portable: bool,
 }
 
 pub(crate) fn lattice(s: &str) -> anyhow::Result<LatticeKind> {
@@ -315,6 +318,9 @@ pub fn bench(b: FluidBench) -> anyhow::Result<Report> {
             }
             if a.steps < 1 {
                 bail!("invalid --steps {}: allowed >= 1", a.steps);
+            }
+            if a.portable {
+                quicksand_lbm::set_vector_kernels(false);
             }
             Ok(quicksand_lbm::bench::run(
                 &quicksand_lbm::bench::LbmBenchInput {
