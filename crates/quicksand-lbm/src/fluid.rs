@@ -100,6 +100,8 @@ pub struct Fluid<L: Lattice, T: Real> {
     f_next: Vec<T>,
     psi: Vec<f64>,
     flags: Vec<u8>,
+    /// Per fluid node: bit i set when its source x − e_i is solid (a bounce-back link).
+    links: Vec<u32>,
     row_flagged: Vec<bool>,
     /// Nodes whose owner changed since the flags were last brought up to date.
     changed: Vec<usize>,
@@ -141,6 +143,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 Vec::new()
             },
             flags: vec![stream_collide::PLAIN; n],
+            links: vec![0; n],
             row_flagged: vec![false; grid.rows()],
             changed: Vec::new(),
             all_dirty: true,
@@ -309,18 +312,25 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         p
     }
 
-    fn flag_of(&self, id: usize) -> u8 {
+    /// The flag of node `id` and its bounce-back links (bit i: source x − e_i solid).
+    fn flag_of(&self, id: usize) -> (u8, u32) {
         if self.owner[id] != FLUID {
-            return stream_collide::SOLID;
+            return (stream_collide::SOLID, 0);
         }
         let [x, y, z] = self.grid.coords(id);
+        let mut links = 0u32;
         for i in 1..L::Q {
             let e = L::E[i];
             if self.owner[self.grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])] != FLUID {
-                return stream_collide::NEAR;
+                links |= 1 << i;
             }
         }
-        stream_collide::PLAIN
+        let flag = if links != 0 {
+            stream_collide::NEAR
+        } else {
+            stream_collide::PLAIN
+        };
+        (flag, links)
     }
 
     fn refresh_row(&mut self, y: usize, z: usize) {
@@ -336,7 +346,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         let g = self.grid;
         if self.all_dirty {
             for id in 0..g.n() {
-                self.flags[id] = self.flag_of(id);
+                (self.flags[id], self.links[id]) = self.flag_of(id);
             }
             for z in 0..g.nz {
                 for y in 0..g.ny {
@@ -356,7 +366,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             let [x, y, z] = g.coords(id);
             for i in 0..L::Q {
                 let nb = g.neighbor(x, y, z, L::E[i]);
-                self.flags[nb] = self.flag_of(nb);
+                (self.flags[nb], self.links[nb]) = self.flag_of(nb);
                 let [_, ny_, nz_] = g.coords(nb);
                 rows.push(g.row(ny_, nz_));
             }
@@ -408,6 +418,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 owner: &self.owner,
                 bodies: &self.bodies,
                 flags: &self.flags,
+                links: &self.links,
                 row_flagged: &self.row_flagged,
                 rates: self.rates,
                 psi: &[],
@@ -445,6 +456,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             owner: &self.owner,
             bodies: &self.bodies,
             flags: &self.flags,
+            links: &self.links,
             row_flagged: &self.row_flagged,
             rates: self.rates,
             psi: &self.psi,

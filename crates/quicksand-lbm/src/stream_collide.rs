@@ -12,7 +12,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{gather_in_row, gather_node, source_rows};
+use crate::boundary::bounce_back::{bounced, gather_in_row, gather_node, source_rows};
 use crate::boundary::{BodyMotion, FLUID};
 use crate::collision::avx512::{self, collide_chunk};
 use crate::collision::node::{collide, Chunk};
@@ -54,6 +54,8 @@ pub(crate) struct StepInput<'a, T> {
     pub bodies: &'a [BodyMotion],
     /// Per node: [`PLAIN`], [`NEAR`] (fluid with a solid source) or [`SOLID`].
     pub flags: &'a [u8],
+    /// Per fluid node: bit i set when its source x − e_i is solid.
+    pub links: &'a [u32],
     /// Per (y, z) row: whether any node of the row is flagged.
     pub row_flagged: &'a [bool],
     pub rates: Rates,
@@ -255,13 +257,44 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
         }
+        let mut solid = 0u8;
+        if special {
+            for l in 0..W {
+                solid |= ((flags[l] == SOLID) as u8) << l;
+            }
+            if solid & mask == mask {
+                // Solid nodes keep their populations.
+                for i in 0..L::Q {
+                    let d = i * n + base + x0;
+                    for l in 0..W {
+                        if mask & (1 << l) != 0 {
+                            // SAFETY: this task owns row (y, z); d + l lies inside it.
+                            unsafe { out.write(d + l, inp.src[d + l]) };
+                        }
+                    }
+                }
+                continue;
+            }
+        }
         #[cfg(target_arch = "x86_64")]
-        if simd && !special {
-            // Plain chunk: straight from `src` through the registers into `dst`.
+        if simd {
+            // Straight from `src` through the registers into `dst`; lanes next to a solid
+            // take their bounce-back links, solid lanes keep their populations.
+            let mut links = [0u32; W];
+            if special {
+                links.copy_from_slice(&inp.links[base + x0..base + x0 + W]);
+            }
+            let mut rho_here = [None; W];
+            let bounce = |l: usize, i: usize| {
+                let x = x0 + l;
+                let xs = Grid::wrap(x, -L::E[i][0], nx);
+                let body = &inp.bodies[inp.owner[src_row[i] - i * n + xs] as usize];
+                bounced::<L, T>(grid, inp.src, body, [x, y, z], i, &mut rho_here[l])
+            };
             // SAFETY: AVX-512 checked by the caller; the source ranges lie in `src` (bounds
             // checked inside); this task owns row (y, z) of `out`, [base + x0, + W) of it.
             let (rho, u) = unsafe {
-                avx512::plain_chunk::<L, T, FORCING>(
+                avx512::chunk::<L, T, FORCING, _>(
                     inp.src,
                     &src_at,
                     out.0,
@@ -271,13 +304,18 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                     inp.accel,
                     &inp.rates,
                     mask,
+                    avx512::Special {
+                        links: &links,
+                        solid,
+                        bounce,
+                    },
                 )
             };
             if let Some(m) = moments {
                 let (mut rho_c, mut u_c) = ([0.0f64; W], [[0.0f64; W]; 3]);
                 avx512::spill(rho, u, &mut rho_c, &mut u_c);
                 for l in 0..W {
-                    if mask & (1 << l) != 0 {
+                    if mask & !solid & (1 << l) != 0 {
                         // SAFETY: node base + x0 + l of this task's row.
                         unsafe {
                             m.rho.write(base + x0 + l, rho_c[l]);
@@ -303,6 +341,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         inp.owner,
                         inp.bodies,
                         &src_row,
+                        inp.links[base + x0 + l],
                         x0 + l,
                         y,
                         z,
@@ -375,7 +414,17 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
         if inp.owner[id] != FLUID {
             return;
         }
-        gather_node::<L, T>(grid, inp.src, inp.owner, inp.bodies, x, y, z, &mut g);
+        gather_node::<L, T>(
+            grid,
+            inp.src,
+            inp.owner,
+            inp.bodies,
+            inp.links[id],
+            x,
+            y,
+            z,
+            &mut g,
+        );
     } else {
         let n = grid.n();
         for i in 0..L::Q {
@@ -426,10 +475,32 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
     let nxy = grid.nx * grid.ny;
     psi.par_chunks_mut(nxy).enumerate().for_each(|(z, plane)| {
         let mut f = [0.0f64; Q_MAX];
+        let mut rho_row = vec![0.0f64; grid.nx];
+        let chunked = grid.nx >= W + 2;
         for y in 0..grid.ny {
             let src_row = source_rows::<L>(&grid, y, z);
+            let row = grid.idx(0, y, z);
+            // Densities of the row's interior by chunks of W (contiguous loads, the same
+            // additions in the same order as one node at a time); the ends, nodes next to
+            // a solid and solid nodes one by one below.
+            if chunked {
+                let mut next = 1;
+                while next < grid.nx - 1 {
+                    let x0 = next.min(grid.nx - 1 - W);
+                    next = x0 + W;
+                    let mut acc = [0.0f64; W];
+                    for i in 0..L::Q {
+                        let start = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
+                        let s = &inp.src[start..start + W];
+                        for l in 0..W {
+                            acc[l] += s[l].to_f64();
+                        }
+                    }
+                    rho_row[x0..x0 + W].copy_from_slice(&acc);
+                }
+            }
             for x in 0..grid.nx {
-                let id = grid.idx(x, y, z);
+                let id = row + x;
                 let local = x + grid.nx * y;
                 let flag = inp.flags[id];
                 if flag == SOLID {
@@ -437,15 +508,29 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
                     continue;
                 }
                 let rho = if flag == PLAIN && x > 0 && x + 1 < grid.nx {
-                    let mut s = 0.0;
-                    for i in 0..L::Q {
-                        s += inp.src[((src_row[i] + x) as isize - L::E[i][0] as isize) as usize]
-                            .to_f64();
+                    if chunked {
+                        rho_row[x]
+                    } else {
+                        let mut s = 0.0;
+                        for i in 0..L::Q {
+                            s += inp.src
+                                [((src_row[i] + x) as isize - L::E[i][0] as isize) as usize]
+                                .to_f64();
+                        }
+                        s
                     }
-                    s
                 } else {
                     gather_in_row::<L, T>(
-                        &grid, inp.src, inp.owner, inp.bodies, &src_row, x, y, z, &mut f,
+                        &grid,
+                        inp.src,
+                        inp.owner,
+                        inp.bodies,
+                        &src_row,
+                        inp.links[id],
+                        x,
+                        y,
+                        z,
+                        &mut f,
                     );
                     f[..L::Q].iter().sum()
                 };

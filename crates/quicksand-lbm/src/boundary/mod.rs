@@ -34,7 +34,11 @@ impl BodyMotion {
         let mut r = [0.0; 3];
         for c in 0..3 {
             let mut d = p[c] - self.center[c];
-            d -= dims[c] * (d / dims[c]).round();
+            // Minimum image. Within 0.49 of the box, d/dims rounds to ±0 and the correction
+            // subtracts ±0: skipping it (and its division) gives the same bits.
+            if d.abs() >= 0.49 * dims[c] {
+                d -= dims[c] * (d / dims[c]).round();
+            }
             r[c] = d;
         }
         let w = self.omega;
