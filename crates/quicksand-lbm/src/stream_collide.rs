@@ -231,32 +231,6 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         }
         let flags = &inp.flags[base + x0..base + x0 + W];
         let special = flagged && flags.iter().any(|&f| f != PLAIN);
-        let mut force = [[0.0f64; W]; 3];
-        if SC {
-            let pc = &inp.psi[base + x0..base + x0 + W];
-            for i in 1..L::Q {
-                let e = L::E[i];
-                let start = (psi_row[i] + x0) as isize + e[0] as isize;
-                let pn = &inp.psi[start as usize..start as usize + W];
-                let w = L::W[i];
-                for c in 0..3 {
-                    if e[c] == 1 {
-                        for l in 0..W {
-                            force[c][l] += w * pn[l];
-                        }
-                    } else if e[c] == -1 {
-                        for l in 0..W {
-                            force[c][l] -= w * pn[l];
-                        }
-                    }
-                }
-            }
-            for c in 0..3 {
-                for l in 0..W {
-                    force[c][l] *= -inp.g * pc[l];
-                }
-            }
-        }
         let mut solid = 0u8;
         if special {
             for l in 0..W {
@@ -284,6 +258,12 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             if special {
                 links.copy_from_slice(&inp.links[base + x0..base + x0 + W]);
             }
+            let mut psi_at = [0usize; Q_MAX];
+            if SC {
+                for i in 1..L::Q {
+                    psi_at[i] = ((psi_row[i] + x0) as isize + L::E[i][0] as isize) as usize;
+                }
+            }
             let mut rho_here = [None; W];
             let bounce = |l: usize, i: usize| {
                 let x = x0 + l;
@@ -300,10 +280,15 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                     out.0,
                     base + x0,
                     n,
-                    &force,
                     inp.accel,
                     &inp.rates,
                     mask,
+                    SC.then_some(avx512::ShanChenRows {
+                        psi: inp.psi,
+                        at: &psi_at,
+                        center: base + x0,
+                        g: inp.g,
+                    }),
                     avx512::Special {
                         links: &links,
                         solid,
@@ -325,6 +310,32 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
             continue;
+        }
+        let mut force = [[0.0f64; W]; 3];
+        if SC {
+            let pc = &inp.psi[base + x0..base + x0 + W];
+            for i in 1..L::Q {
+                let e = L::E[i];
+                let start = (psi_row[i] + x0) as isize + e[0] as isize;
+                let pn = &inp.psi[start as usize..start as usize + W];
+                let w = L::W[i];
+                for c in 0..3 {
+                    if e[c] == 1 {
+                        for l in 0..W {
+                            force[c][l] += w * pn[l];
+                        }
+                    } else if e[c] == -1 {
+                        for l in 0..W {
+                            force[c][l] -= w * pn[l];
+                        }
+                    }
+                }
+            }
+            for c in 0..3 {
+                for l in 0..W {
+                    force[c][l] *= -inp.g * pc[l];
+                }
+            }
         }
         for i in 0..L::Q {
             load_chunk(&mut fc[i], &inp.src[src_at[i]..src_at[i] + W]);

@@ -168,6 +168,8 @@ pub(crate) unsafe fn collide<L: Lattice, const FORCING: u8>(
         // SAFETY: each row of the chunk holds LANES values.
         v[i] = unsafe { _mm512_loadu_pd(f[i].as_ptr()) };
     }
+    // SAFETY: each force row holds LANES values.
+    let force = force.map(|row| unsafe { _mm512_loadu_pd(row.as_ptr()) });
     // SAFETY: AVX-512F by this function's contract.
     let (rho, u) = unsafe { collide_regs::<L, FORCING>(&mut v, force, accel, r) };
     for i in 0..L::Q {
@@ -210,6 +212,16 @@ pub(crate) struct Special<'a, F> {
     pub bounce: F,
 }
 
+/// Where [`chunk`] finds ψ: lane 0 of the neighbour x + e_i at `psi[at[i]]`, of the node
+/// itself at `psi[center]`; and G.
+#[derive(Clone, Copy)]
+pub(crate) struct ShanChenRows<'a> {
+    pub psi: &'a [f64],
+    pub at: &'a [usize; Q_MAX],
+    pub center: usize,
+    pub g: f64,
+}
+
 /// The fast path's whole work for a chunk of 8 nodes, in registers: pulls population i
 /// of lane l from `src[src_at[i] + l]` (or takes the bounce-back value on the lane's
 /// links), collides, keeps the populations of solid lanes, and stores the lanes of
@@ -227,10 +239,10 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8, 
     dst: *mut T,
     dst_at: usize,
     n: usize,
-    force: &[[f64; LANES]; 3],
     accel: [f64; 3],
     r: &Rates,
     mask: u8,
+    sc: Option<ShanChenRows<'_>>,
     mut special: Special<'_, F>,
 ) -> (__m512d, [__m512d; 3])
 where
@@ -259,6 +271,34 @@ where
                 let b = (special.bounce)(l, i);
                 v[i] = _mm512_mask_mov_pd(v[i], 1 << l, _mm512_set1_pd(b));
             }
+        }
+    }
+    // The Shan–Chen force F = −G ψ(x) Σ w_i ψ(x + e_i) e_i, in the portable kernel's
+    // order (`stream_collide`).
+    let mut force = [_mm512_setzero_pd(); 3];
+    if let Some(sc) = sc {
+        for i in 1..L::Q {
+            let e = L::E[i];
+            let pn = &sc.psi[sc.at[i]..sc.at[i] + LANES];
+            // SAFETY: `pn` holds LANES values.
+            let wp = _mm512_mul_pd(_mm512_set1_pd(L::W[i]), unsafe {
+                _mm512_loadu_pd(pn.as_ptr())
+            });
+            for c in 0..3 {
+                match e[c] {
+                    1 => force[c] = _mm512_add_pd(force[c], wp),
+                    -1 => force[c] = _mm512_sub_pd(force[c], wp),
+                    _ => {}
+                }
+            }
+        }
+        let pc = &sc.psi[sc.center..sc.center + LANES];
+        // SAFETY: `pc` holds LANES values.
+        let s = _mm512_mul_pd(_mm512_set1_pd(-sc.g), unsafe {
+            _mm512_loadu_pd(pc.as_ptr())
+        });
+        for f in &mut force {
+            *f = _mm512_mul_pd(*f, s);
         }
     }
     // SAFETY: AVX-512F by this function's contract.
@@ -306,7 +346,7 @@ pub(crate) fn spill(
 #[inline(always)]
 unsafe fn collide_regs<L: Lattice, const FORCING: u8>(
     v: &mut [__m512d; Q_MAX],
-    force: &[[f64; LANES]; 3],
+    force: [__m512d; 3],
     accel: [f64; 3],
     r: &Rates,
 ) -> (__m512d, [__m512d; 3]) {
@@ -328,9 +368,7 @@ unsafe fn collide_regs<L: Lattice, const FORCING: u8>(
     let mut fo = [zero; 3];
     if FORCING != NONE {
         for c in 0..3 {
-            // SAFETY: each force row holds LANES values.
-            let fc = unsafe { _mm512_loadu_pd(force[c].as_ptr()) };
-            fo[c] = _mm512_add_pd(fc, _mm512_mul_pd(rho, k(accel[c])));
+            fo[c] = _mm512_add_pd(force[c], _mm512_mul_pd(rho, k(accel[c])));
         }
     }
     let tau = 1.0 / r.omega_plus;

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# lbmpy's best generated D3Q15/D3Q19 kernels beside `quicksand bench lbm`, in one run on
+# this machine (issue 7). Not part of CI: it downloads lbmpy 1.3.7 into a virtual
+# environment (needs python3 with venv, pip access and a C compiler for pystencils).
+#
+#   benches/lbmpy_compare.sh [N] [STEPS] [THREADS]     (defaults 100 100 2)
+#
+# Prints JSON lines: lbmpy's cases (with and without non-temporal stores), then
+# quicksand's for the same lattice and precision.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+N=${1:-100}
+STEPS=${2:-100}
+THREADS=${3:-2}
+VENV=${LBMPY_VENV:-target/lbmpy-venv}
+if [ ! -x "$VENV/bin/python" ]; then
+    python3 -m venv "$VENV"
+    "$VENV/bin/pip" install -q "lbmpy==1.3.7" "pystencils==1.3.7"
+fi
+cargo build --release -q
+OMP_NUM_THREADS=$THREADS OMP_PROC_BIND=true "$VENV/bin/python" benches/lbmpy/bench_lbmpy.py \
+    --n "$N" --steps "$STEPS" --threads "$THREADS"
+for lattice in d3q15 d3q19; do
+    for precision in f64 f32; do
+        RAYON_NUM_THREADS=$THREADS target/release/quicksand bench lbm --json --n "$N" \
+            --steps "$STEPS" --lattice "$lattice" --precision "$precision"
+        echo
+    done
+done
