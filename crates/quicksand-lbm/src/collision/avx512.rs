@@ -109,9 +109,12 @@ unsafe fn store_vec<T: crate::real::Real>(dst: *mut T, v: __m512d, mask: u8) {
 }
 
 /// Whether full aligned chunks are stored non-temporally. Off: on this machine streaming
-/// stores made the step slower at every size measured, one core, D3Q15 f64: 27 vs 35
+/// stores made the step slower at every size measured, D3Q15: one core, f64, 27 vs 35
 /// MLUPS at 100³ (the populations fit its 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB,
-/// the paper's lattice size). Kept, with the aligned chunks, to re-measure elsewhere.
+/// the paper's lattice size); two cores without the prefetchw, 50 vs 92 MLUPS in f64 and
+/// 24 vs 127 in f32 (half-line streaming stores). lbmpy gains from them (126 → 166 MLUPS
+/// f64, `benches/lbmpy_compare.sh`) with rows padded to whole aligned lines, which this
+/// layout lacks. Kept, with the aligned chunks, to re-measure.
 const STREAM: bool = false;
 
 /// Prefetch distance, bytes (measured best among 128–768 on one core).
