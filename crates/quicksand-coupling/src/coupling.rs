@@ -388,6 +388,7 @@ impl FluidGrainCoupling {
     fn exchange<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>, grains: &[GrainLu]) {
         let grid = fluid.grid();
         let owner = fluid.owner();
+        let links = fluid.node_links();
         let bodies = fluid.bodies();
         let f = fluid.populations();
         let first = self.map.body(0);
@@ -402,7 +403,15 @@ impl FluidGrainCoupling {
             .enumerate()
             .for_each(|(p, (((boundary, rho), out), drag))| {
                 let body = first + p as u32;
-                collect_boundary::<L>(&grid, owner, body, &grains[p], map.owned(p), boundary);
+                collect_boundary::<L>(
+                    &grid,
+                    owner,
+                    links,
+                    body,
+                    &grains[p],
+                    map.owned(p),
+                    boundary,
+                );
                 let m = &bodies[body as usize];
                 let x = momentum_exchange::force_torque::<L, T>(
                     &grid, f, m, boundary, rule, rho, rho_ref,

@@ -98,9 +98,11 @@ fn reach_of<L: Lattice>() -> f64 {
 /// ascending node index unless the shell crosses a periodic seam — and the directions of
 /// each node ascending; no sorting. When the shell is wider than the box in some
 /// direction (a node would be visited twice) the links are found from `solid` instead.
+#[allow(clippy::too_many_arguments)]
 pub fn collect_boundary<L: Lattice>(
     grid: &Grid,
     owner: &[u32],
+    links: &[u32],
     body: u32,
     g: &GrainLu,
     solid: &[usize],
@@ -160,13 +162,19 @@ pub fn collect_boundary<L: Lattice>(
                 }
                 let x = wrap(i, grid.nx);
                 let f = grid.idx(x, y, z);
-                if owner[f] != FLUID {
+                // The fluid's links (bit j: x − e_j solid) name the candidates x + e_q,
+                // q = ī; only those are checked for this grain.
+                let mut cand = links[f];
+                if owner[f] != FLUID || cand == 0 {
                     continue;
                 }
                 let mut dirs = 0u32;
-                for (q, &o) in offset.iter().enumerate().take(L::Q).skip(1) {
+                while cand != 0 {
+                    let j = cand.trailing_zeros() as usize;
+                    cand &= cand - 1;
+                    let q = L::OPP[j];
                     let s = if interior {
-                        (f as isize + o) as usize
+                        (f as isize + offset[q]) as usize
                     } else {
                         grid.neighbor(x, y, z, L::E[q])
                     };

@@ -226,6 +226,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         &self.flags
     }
 
+    /// Per node, its bounce-back links: bit i set when the node is fluid and its source
+    /// x − e_i is solid (0 for solid nodes), as of the last [`Fluid::prepare`] or step.
+    pub fn node_links(&self) -> &[u32] {
+        &self.links
+    }
+
     /// Owner of each node (`FLUID` or a body id).
     pub fn owner(&self) -> &[u32] {
         &self.owner
