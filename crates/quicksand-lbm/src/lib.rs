@@ -42,4 +42,4 @@ pub use fluid::{Fluid, FluidParams, ShanChen};
 pub use forcing::Forcing;
 pub use grid::Grid;
 pub use lattice::{Lattice, LatticeKind, D3Q15, D3Q19, D3Q27};
-pub use real::Real;
+pub use real::{Precision, Real};

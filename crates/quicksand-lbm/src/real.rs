@@ -38,3 +38,46 @@ impl Real for f32 {
         v as f32
     }
 }
+
+/// Storage precision chosen at run time (a flag, an input field); [`crate::with_real!`]
+/// binds the matching [`Real`] type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    F32,
+    #[default]
+    F64,
+}
+
+impl Precision {
+    /// `"f32"` or `"f64"` (case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "f32" => Some(Self::F32),
+            "f64" => Some(Self::F64),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F32 => f32::NAME,
+            Self::F64 => f64::NAME,
+        }
+    }
+
+    /// Bytes per stored population.
+    pub fn bytes(self) -> usize {
+        match self {
+            Self::F32 => f32::BYTES,
+            Self::F64 => f64::BYTES,
+        }
+    }
+
+    /// Machine epsilon of the storage type (the spacing of its values just above 1).
+    pub fn epsilon(self) -> f64 {
+        match self {
+            Self::F32 => f32::EPSILON as f64,
+            Self::F64 => f64::EPSILON,
+        }
+    }
+}

@@ -2,14 +2,15 @@
 //! mean-field mechanical-stability construction (computed by the crate) — within 3 %
 //! (liquid) and 10 % (vapour) for the velocity shift at τ = 1 and for the exact difference
 //! method, whose densities also do not depend on τ; Guo forcing keeps the liquid within
-//! 3 %. Bad input is an error naming the parameter, never a panic.
+//! 3 %. With f32 storage (f64 arithmetic) the same tolerances hold and the densities agree
+//! with f64 storage's. Bad input is an error naming the parameter, never a panic.
 //!
 //! Box 3 × 1 × 64 (the problem is 1-D): each case runs in a few seconds in release.
 
 use quicksand_lbm::multiphase::coexistence::mechanical_stability;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::verify::coexistence::{run, CoexistenceInput};
-use quicksand_lbm::{Forcing, LbmError};
+use quicksand_lbm::{Forcing, LbmError, Precision};
 use quicksand_report::Report;
 
 fn case(forcing: Forcing, tau: f64) -> CoexistenceInput {
@@ -72,6 +73,35 @@ fn guo_keeps_the_liquid_within_three_percent() {
         r.tolerance["rho_vapor"].is_string(),
         "vapour is reported, not checked"
     );
+}
+
+/// f32 storage, velocity shift at τ = 1 and EDM at τ = 0.7: the f64 tolerances against
+/// mean field (3 %, 10 %), and the shift's densities within 1e-4 of f64 storage's. That
+/// bound: each run stops once the bulk densities change by less than 1e-7 per 1000 steps,
+/// and f32 rounding lets the total mass drift (measured −1.6e-5 over the run), which
+/// moves the bulk densities by about as much; 1e-4 covers both with room. Measured at
+/// nz = 64: ρ_l 2.0868517 (f32) vs 2.0868517 (f64), 2e-8 apart; ρ_v 1.1e-7 apart.
+#[test]
+fn f32_storage_matches_mean_field_and_f64() {
+    let (rl, rv) = mean_field();
+    let f32_case = |forcing, tau| CoexistenceInput {
+        precision: Precision::F32,
+        ..case(forcing, tau)
+    };
+    let shift = run(&f32_case(Forcing::Shift, 1.0)).unwrap();
+    let edm = run(&f32_case(Forcing::Edm, 0.7)).unwrap();
+    for r in [&shift, &edm] {
+        assert!(r.pass, "{}", r.to_text());
+        assert_eq!(r.inputs["precision"], "f32");
+        assert!((metric(r, "rho_liquid") / rl - 1.0).abs() < 0.03);
+        assert!((metric(r, "rho_vapor") / rv - 1.0).abs() < 0.10);
+    }
+    let f64_shift = run(&case(Forcing::Shift, 1.0)).unwrap();
+    assert_eq!(f64_shift.inputs["precision"], "f64");
+    for k in ["rho_liquid", "rho_vapor"] {
+        let (a, b) = (metric(&shift, k), metric(&f64_shift, k));
+        assert!((a / b - 1.0).abs() < 1e-4, "{k}: f32 {a}, f64 {b}");
+    }
 }
 
 fn key_of(e: LbmError) -> String {

@@ -1,12 +1,14 @@
 //! Invariant: vapour bubbles in a periodic box obey Laplace's law ΔP = 2σ/R (R² ≥ 0.99 of
 //! ΔP against 1/R), with σ from the slope close to σ from the flat interface's Shan 2008
 //! pressure tensor; inputs that cannot work (box too small for a radius, too few radii, a
-//! radius below the closed-box stability limit) are errors naming the parameter.
+//! radius below the closed-box stability limit) are errors naming the parameter. The same
+//! holds, with the same tolerances, with f32 storage.
 //!
-//! Small: 32³, R0 = 9, 10, 11 (G = −5.2, Guo, τ = 1), about 25 s in release on 2 cores.
+//! Small: 32³, R0 = 9, 10, 11 (G = −5.2, Guo, τ = 1), about 7 s per precision in release
+//! on 2 cores.
 
 use quicksand_lbm::verify::laplace::{run, LaplaceInput};
-use quicksand_lbm::LbmError;
+use quicksand_lbm::{LbmError, Precision};
 
 fn small() -> LaplaceInput {
     LaplaceInput {
@@ -23,7 +25,24 @@ fn small() -> LaplaceInput {
 /// checks 10 %.
 #[test]
 fn small_bubbles_follow_laplace() {
-    let r = run(&small()).unwrap();
+    check_small(Precision::F64);
+}
+
+/// f32 storage, the same tolerances. Measured: R² 0.99996, σ +12.9 % of σ_flat (f64:
+/// 0.99996, +13.3 %); σ from the slope 0.05343 vs f64 0.05347, σ_flat 0.04734 vs 0.04719.
+/// ΔP ≈ 0.01 is far above f32's resolution of the densities (ρ ε ≈ 2e-7).
+#[test]
+fn f32_small_bubbles_follow_laplace() {
+    check_small(Precision::F32);
+}
+
+fn check_small(precision: Precision) {
+    let r = run(&LaplaceInput {
+        precision,
+        ..small()
+    })
+    .unwrap();
+    assert_eq!(r.inputs["precision"], precision.name());
     let m = |k: &str| r.metrics[k].as_f64().unwrap();
     assert!(m("r2") >= 0.99, "{}", r.to_text());
     let (s, f) = (m("surface_tension"), m("flat_surface_tension"));

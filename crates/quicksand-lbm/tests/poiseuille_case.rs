@@ -1,9 +1,10 @@
 //! Invariant: body-force-driven channel flow between halfway bounce-back walls is the
 //! parabola — exactly (round-off) with TRT at Λ = 3/16 for any τ, and with second-order
-//! convergence for BGK.
+//! convergence for BGK. With f32 storage TRT stops short of the parabola, at an error
+//! below the stagnation bound 3ε H²/(32π² ν u_max) (`poiseuille::stagnation_bound`).
 
-use quicksand_lbm::verify::poiseuille::{l2_error, run, PoiseuilleInput};
-use quicksand_lbm::{Collision, LatticeKind, D3Q15, D3Q19};
+use quicksand_lbm::verify::poiseuille::{l2_error, run, stagnation_bound, PoiseuilleInput};
+use quicksand_lbm::{Collision, LatticeKind, Precision, D3Q15, D3Q19};
 
 #[test]
 fn trt_magic_is_exact_at_any_tau() {
@@ -15,13 +16,54 @@ fn trt_magic_is_exact_at_any_tau() {
             },
             n: 8,
             lattice: LatticeKind::D3Q15,
+            precision: Precision::F64,
             u_max: 0.01,
         };
         // 1e-10: the bound; the steady state is exact up to f64 round-off (~1e-14).
-        let (e, _) = l2_error::<D3Q15>(&inp).unwrap();
+        let (e, _) = l2_error::<D3Q15, f64>(&inp).unwrap();
         assert!(e < 1e-10, "tau {tau}: l2 {e}");
-        let (e19, _) = l2_error::<D3Q19>(&inp).unwrap();
+        let (e19, _) = l2_error::<D3Q19, f64>(&inp).unwrap();
         assert!(e19 < 1e-10, "d3q19 tau {tau}: l2 {e19}");
+    }
+}
+
+/// f32 cannot reach the f64 bound 1e-10: the flow freezes once its per-step change is
+/// below half the spacing of the stored populations (derivation at `stagnation_bound`:
+/// 5.4e-5 at H = 8, τ = 0.9 and 1.4e-5 at τ = 2; 2.9e-4 at H = 16, τ = 0.8). Measured:
+/// 2.4e-5 / 2.8e-5 (D3Q15 / D3Q19) at τ = 0.9, 4.0e-6 / 4.5e-6 at τ = 2, 9.8e-5 at
+/// H = 16, τ = 0.8: 0.3–0.5 of the bound. The lower bound 1e-8 guards against f64
+/// storage slipping in (f64 reaches ~1e-14).
+#[test]
+fn trt_f32_stops_within_the_stagnation_bound() {
+    for (n, tau) in [(8, 0.9), (8, 2.0), (16, 0.8)] {
+        let inp = PoiseuilleInput {
+            collision: Collision::Trt {
+                tau,
+                magic: 3.0 / 16.0,
+            },
+            n,
+            lattice: LatticeKind::D3Q15,
+            precision: Precision::F32,
+            u_max: 0.01,
+        };
+        let bound = stagnation_bound(Precision::F32, n, tau, inp.u_max);
+        let (e, _) = l2_error::<D3Q15, f32>(&inp).unwrap();
+        assert!(
+            e < bound && e > 1e-8,
+            "n {n} tau {tau}: l2 {e}, bound {bound}"
+        );
+        if n == 8 {
+            let (e19, _) = l2_error::<D3Q19, f32>(&inp).unwrap();
+            assert!(
+                e19 < bound && e19 > 1e-8,
+                "d3q19 tau {tau}: l2 {e19}, bound {bound}"
+            );
+        } else {
+            // The case as `verify poiseuille --precision f32` runs it by default.
+            let r = run(&inp).unwrap();
+            assert!(r.pass, "{}", r.to_text());
+            assert_eq!(r.inputs["precision"], "f32");
+        }
     }
 }
 
@@ -31,6 +73,7 @@ fn bgk_converges_at_second_order() {
         collision: Collision::Bgk { tau: 1.2 },
         n: 8,
         lattice: LatticeKind::D3Q15,
+        precision: Precision::F64,
         u_max: 0.01,
     };
     let r = run(&inp).unwrap();
@@ -50,8 +93,9 @@ fn trt_with_another_magic_is_not_exact() {
         },
         n: 8,
         lattice: LatticeKind::D3Q15,
+        precision: Precision::F64,
         u_max: 0.01,
     };
-    let (e, _) = l2_error::<D3Q15>(&inp).unwrap();
+    let (e, _) = l2_error::<D3Q15, f64>(&inp).unwrap();
     assert!(e > 1e-6, "l2 {e}");
 }

@@ -58,6 +58,16 @@ fn small_boxes_are_refused() {
 }
 
 #[test]
+fn unknown_precision_is_refused() {
+    for case in ["coexistence", "laplace", "poiseuille", "taylor-green"] {
+        refused(
+            &["verify", case, "--precision", "f16"],
+            &["--precision", "\"f16\"", "f32, f64"],
+        );
+    }
+}
+
+#[test]
 fn unknown_studies_are_refused() {
     refused(&["study", "nosuch"], &["nosuch", "demo", "paper"]);
     refused(
@@ -85,4 +95,5 @@ fn json_output_is_one_object() {
     ] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
+    assert_eq!(v["inputs"]["precision"], "f64", "the default storage");
 }

@@ -22,6 +22,7 @@ use crate::grid::Grid;
 use crate::lattice::{Lattice, LatticeKind};
 use crate::multiphase::coexistence::{mechanical_stability, Coexistence, CoexistenceError};
 use crate::multiphase::eos::Potential;
+use crate::real::{Precision, Real};
 use crate::verify::pressure_tensor;
 
 /// Inputs of the coexistence case.
@@ -34,6 +35,8 @@ pub struct CoexistenceInput {
     /// BGK relaxation time.
     pub tau: f64,
     pub lattice: LatticeKind,
+    /// Storage of the populations (the kernels compute in f64 either way).
+    pub precision: Precision,
     /// Box length across the interfaces (nodes).
     pub nz: usize,
     /// Step cap.
@@ -50,6 +53,7 @@ impl Default for CoexistenceInput {
             forcing: Forcing::Guo,
             tau: 1.0,
             lattice: LatticeKind::D3Q15,
+            precision: Precision::F64,
             nz: 128,
             max_steps: 200_000,
             tol: 1e-7,
@@ -131,8 +135,9 @@ fn mean_around(rho: &[f64], c: usize) -> f64 {
     (0..5).map(|k| rho[(c + nz + k - 2) % nz]).sum::<f64>() / 5.0
 }
 
-/// Runs a flat slab to equilibrium and measures its bulk densities and surface tension.
-pub fn equilibrate_slab<L: Lattice>(
+/// Runs a flat slab to equilibrium and measures its bulk densities and surface tension,
+/// storing the populations as `T`.
+pub fn equilibrate_slab<L: Lattice, T: Real>(
     params: &FluidParams,
     nz: usize,
     start: &Coexistence,
@@ -150,11 +155,11 @@ pub fn equilibrate_slab<L: Lattice>(
         .shan_chen
         .ok_or_else(|| LbmError::Setup("coexistence needs Shan–Chen parameters".into()))?;
     let grid = Grid::new(3, 1, nz);
-    let mut fl = Fluid::<L, f64>::new(grid, *params)?;
+    let mut fl = Fluid::<L, T>::new(grid, *params)?;
     let (rl, rv) = (start.rho_liquid, start.rho_vapor);
     fl.init_with(|_, _, z| (slab_profile(z as f64, nz as f64, rl, rv, 2.0), [0.0; 3]));
     let m0 = fl.total_mass();
-    let profile = |fl: &Fluid<L, f64>| -> Vec<f64> {
+    let profile = |fl: &Fluid<L, T>| -> Vec<f64> {
         (0..nz).map(|z| fl.density()[grid.idx(1, 0, z)]).collect()
     };
     let mut prev = (rl, rv);
@@ -228,14 +233,15 @@ pub fn run(inp: &CoexistenceInput) -> Result<Report, LbmError> {
         .input("collision", "bgk")
         .input("tau", inp.tau)
         .input("lattice", inp.lattice.name())
+        .input("precision", inp.precision.name())
         .input("box", format!("3x1x{}", inp.nz))
         .input("max_steps", inp.max_steps)
         .input("tol", inp.tol);
     if let Some(t) = inp.potential.t_over_tc() {
         r.input("t_over_tc", t);
     }
-    let slab = crate::with_lattice!(inp.lattice, L => equilibrate_slab::<L>(
-        &params, inp.nz, &mf, inp.max_steps, inp.tol)?);
+    let slab = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T =>
+        equilibrate_slab::<L, T>(&params, inp.nz, &mf, inp.max_steps, inp.tol)?));
     let (tol_l, tol_v) = tolerances(inp.forcing);
     r.check_relative("rho_liquid", slab.rho_liquid, mf.rho_liquid, tol_l);
     match tol_v {

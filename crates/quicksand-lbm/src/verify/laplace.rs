@@ -30,6 +30,7 @@ use crate::forcing::Forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, LatticeKind};
 use crate::multiphase::eos::Potential;
+use crate::real::{Precision, Real};
 use crate::verify::coexistence::{self, CoexistenceInput, Slab};
 
 /// The paper's slope of ΔP against 1/r (lattice units).
@@ -49,6 +50,8 @@ pub struct LaplaceInput {
     pub forcing: Forcing,
     pub tau: f64,
     pub lattice: LatticeKind,
+    /// Storage of the populations (the kernels compute in f64 either way).
+    pub precision: Precision,
     /// Box side (nodes).
     pub n: usize,
     /// Initial bubble radii (nodes).
@@ -71,6 +74,7 @@ impl Default for LaplaceInput {
             forcing: Forcing::Guo,
             tau: 1.0,
             lattice: LatticeKind::D3Q15,
+            precision: Precision::F64,
             n: 100,
             radii: vec![20.0, 25.0, 30.0, 35.0, 40.0],
             max_steps: 2000,
@@ -89,6 +93,7 @@ impl LaplaceInput {
             forcing: self.forcing,
             tau: self.tau,
             lattice: self.lattice,
+            precision: self.precision,
             nz: self.slab_nz,
             max_steps: 200_000,
             tol: 1e-7,
@@ -206,7 +211,7 @@ struct Sample {
     dp: f64,
 }
 
-fn measure<L: Lattice>(fl: &Fluid<L, f64>, r_core: f64, r_far: f64) -> Sample {
+fn measure<L: Lattice, T: Real>(fl: &Fluid<L, T>, r_core: f64, r_far: f64) -> Sample {
     let g = fl.grid();
     let n = g.nx;
     let c = 0.5 * (n as f64 - 1.0);
@@ -241,8 +246,9 @@ fn measure<L: Lattice>(fl: &Fluid<L, f64>, r_core: f64, r_far: f64) -> Sample {
     }
 }
 
-/// Runs one bubble of initial radius `r0` in an n³ box to equilibrium.
-pub fn equilibrate_bubble<L: Lattice>(
+/// Runs one bubble of initial radius `r0` in an n³ box to equilibrium, storing the
+/// populations as `T`.
+pub fn equilibrate_bubble<L: Lattice, T: Real>(
     params: &FluidParams,
     inp: &LaplaceInput,
     slab: &Slab,
@@ -254,7 +260,7 @@ pub fn equilibrate_bubble<L: Lattice>(
     let (pot, g) = (sc.potential, sc.g);
     let n = inp.n;
     let grid = Grid::new(n, n, n);
-    let mut fl = Fluid::<L, f64>::new(grid, *params)?;
+    let mut fl = Fluid::<L, T>::new(grid, *params)?;
     let (rl, rv) = (slab.rho_liquid, slab.rho_vapor);
     let (pl, pv) = (pot.psi(rl, g), pot.psi(rv, g));
     let dp0 = 2.0 * slab.surface_tension / r0;
@@ -361,6 +367,7 @@ pub fn run(inp: &LaplaceInput) -> Result<Report, LbmError> {
         .input("collision", "bgk")
         .input("tau", inp.tau)
         .input("lattice", inp.lattice.name())
+        .input("precision", inp.precision.name())
         .input("n", inp.n as u64)
         .input("radii", json!(inp.radii))
         .input("max_steps", inp.max_steps)
@@ -368,8 +375,8 @@ pub fn run(inp: &LaplaceInput) -> Result<Report, LbmError> {
         .input("tol", inp.tol)
         .input("slab_nz", inp.slab_nz as u64);
     let volume = (inp.n as f64).powi(3);
-    let (slab, bubbles) = crate::with_lattice!(inp.lattice, L => {
-        let slab = coexistence::equilibrate_slab::<L>(
+    let (slab, bubbles) = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T => {
+        let slab = coexistence::equilibrate_slab::<L, T>(
             &params, inp.slab_nz, &mf, slab_in.max_steps, slab_in.tol)?;
         let r_min = min_stable_radius(&slab, &inp.potential, inp.g, volume);
         if let Some(&r0) = inp.radii.iter().find(|&&r0| r0 < r_min) {
@@ -385,10 +392,10 @@ pub fn run(inp: &LaplaceInput) -> Result<Report, LbmError> {
         }
         let mut bubbles = Vec::with_capacity(inp.radii.len());
         for &r0 in &inp.radii {
-            bubbles.push(equilibrate_bubble::<L>(&params, inp, &slab, r0)?);
+            bubbles.push(equilibrate_bubble::<L, T>(&params, inp, &slab, r0)?);
         }
         (slab, bubbles)
-    });
+    }));
     let inv_r: Vec<f64> = bubbles.iter().map(|b| 1.0 / b.radius).collect();
     let dp: Vec<f64> = bubbles.iter().map(|b| b.dp).collect();
     let (slope, intercept, r2) = fit_line(&inv_r, &dp);

@@ -27,3 +27,21 @@ macro_rules! with_lattice {
         }
     };
 }
+
+/// Runs `$body` with the type alias `$T` bound to the storage type of `$precision`
+/// (a [`crate::Precision`]).
+#[macro_export]
+macro_rules! with_real {
+    ($precision:expr, $T:ident => $body:expr) => {
+        match $precision {
+            $crate::Precision::F32 => {
+                type $T = f32;
+                $body
+            }
+            $crate::Precision::F64 => {
+                type $T = f64;
+                $body
+            }
+        }
+    };
+}

@@ -5,6 +5,11 @@
 //! u_x(z) = g/(2ν) (z − ½)(nz − 3/2 − z), ν = c_s² (τ − ½).
 //! With TRT and Λ = 3/16 the discrete steady state is this parabola exactly (Ginzburg &
 //! d'Humières 2003, Phys. Rev. E 68, 066614); BGK's wall slip makes the error O(1/H²).
+//!
+//! With f32 storage the steady state is not reached: the flow stops developing once its
+//! per-step change is below half the spacing of the stored populations, at a relative
+//! L2 error below [`stagnation_bound`] (∝ ε H²/ν; measured 3e-7 … 4e-4 at H = 8 … 16,
+//! τ = 0.6 … 3, against bounds 9e-6 … 9e-4).
 
 use quicksand_report::Report;
 
@@ -15,6 +20,7 @@ use crate::fluid::{Fluid, FluidParams};
 use crate::forcing::Forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, LatticeKind, CS2};
+use crate::real::{Precision, Real};
 
 /// Inputs of the Poiseuille case.
 #[derive(Debug, Clone, Copy)]
@@ -23,12 +29,15 @@ pub struct PoiseuilleInput {
     /// Channel width H in nodes.
     pub n: usize,
     pub lattice: LatticeKind,
+    /// Storage of the populations (the kernels compute in f64 either way).
+    pub precision: Precision,
     /// Peak velocity aimed at (sets g).
     pub u_max: f64,
 }
 
-/// Relative L2 error of the steady profile against the parabola, and the steps taken.
-pub fn l2_error<L: Lattice>(inp: &PoiseuilleInput) -> Result<(f64, u64), LbmError> {
+/// Relative L2 error of the steady profile against the parabola, and the steps taken,
+/// with the populations stored as `T`.
+pub fn l2_error<L: Lattice, T: Real>(inp: &PoiseuilleInput) -> Result<(f64, u64), LbmError> {
     if inp.n < 4 {
         return Err(LbmError::invalid(
             "n",
@@ -49,7 +58,7 @@ pub fn l2_error<L: Lattice>(inp: &PoiseuilleInput) -> Result<(f64, u64), LbmErro
         top_density: None,
     };
     let grid = Grid::new(3, 1, nz);
-    let mut fl = Fluid::<L, f64>::new(grid, params)?;
+    let mut fl = Fluid::<L, T>::new(grid, params)?;
     for x in 0..3 {
         fl.set_solid(grid.idx(x, 0, 0), 0);
         fl.set_solid(grid.idx(x, 0, nz - 1), 0);
@@ -89,8 +98,28 @@ pub fn l2_error<L: Lattice>(inp: &PoiseuilleInput) -> Result<(f64, u64), LbmErro
     Ok(((num / den).sqrt(), steps))
 }
 
-/// The `verify poiseuille` case. TRT must be exact to round-off (≤ 1e-10); BGK must
-/// converge at second order between H = n and H = 2n.
+/// Relative L2 error at which the approach to the steady profile stops with populations
+/// stored at machine epsilon ε: 3ε H² / (32 π² ν u_max).
+///
+/// Round to nearest drops any change of a stored population smaller than half its
+/// spacing. Near the steady state what is left of the start-up is the slowest mode, a
+/// half sine of amplitude δu across the channel (k = π/H), which decays by ν k² δu per
+/// step and changes each moving population by 3 w_i ν k² δu (the equilibrium's linear
+/// term). An axis population of D3Q15 (w = 1/9 ∈ [2⁻⁴, 2⁻³), spacing ε/16) freezes when
+/// ν k² δu / 3 < ε/32; the diagonal ones (w = 1/72, spacing ε/128) and those of D3Q19
+/// (1/18 and 1/36) give the same threshold, as their spacing scales with w. So the flow
+/// freezes at δu = 3ε/(32 ν k²), and δu/u_max is the relative L2 error (a half sine and
+/// the parabola of the same peak have rms values within 4 %). For f32 at H = 16, τ = 0.8
+/// this is 2.9e-4; for f64 5e-13, below the 1e-10 of the f64 check.
+pub fn stagnation_bound(precision: Precision, n: usize, tau: f64, u_max: f64) -> f64 {
+    let h = n as f64;
+    let nu = CS2 * (tau - 0.5);
+    3.0 * precision.epsilon() * h * h / (32.0 * std::f64::consts::PI.powi(2) * nu * u_max)
+}
+
+/// The `verify poiseuille` case. TRT must be exact to round-off (≤ 1e-10 with f64
+/// storage; with f32, within [`stagnation_bound`]); BGK must converge at second order
+/// between H = n and H = 2n.
 pub fn run(inp: &PoiseuilleInput) -> Result<Report, LbmError> {
     inp.collision.validate()?;
     let mut r = Report::new("poiseuille");
@@ -98,30 +127,44 @@ pub fn run(inp: &PoiseuilleInput) -> Result<Report, LbmError> {
         .input("tau", inp.collision.tau())
         .input("n", inp.n as u64)
         .input("lattice", inp.lattice.name())
+        .input("precision", inp.precision.name())
         .input("u_max", inp.u_max)
         .input("forcing", "guo");
     if let Collision::Trt { magic, .. } = inp.collision {
         r.input("magic", magic);
     }
-    let (err, steps) = crate::with_lattice!(inp.lattice, L => l2_error::<L>(inp)?);
-    r.metric("steps", steps);
+    let (err, steps) = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T => l2_error::<L, T>(inp)?));
+    let floor = stagnation_bound(inp.precision, inp.n, inp.collision.tau(), inp.u_max);
+    r.metric("steps", steps).metric("stagnation_bound", floor);
     match inp.collision {
         Collision::Trt { magic, .. } if (magic - 3.0 / 16.0).abs() < 1e-15 => {
-            r.check_max("l2_error", err, 1e-10);
             r.reference("l2_error", 0.0);
-            r.why("TRT with Λ = 3/16 reproduces the parabola exactly; 1e-10 allows round-off of the f64 steady state");
+            match inp.precision {
+                Precision::F64 => {
+                    r.check_max("l2_error", err, 1e-10);
+                    r.why("TRT with Λ = 3/16 reproduces the parabola exactly; 1e-10 allows round-off of the f64 steady state");
+                }
+                Precision::F32 => {
+                    r.check_max("l2_error", err, floor);
+                    r.why("TRT with Λ = 3/16 reproduces the parabola exactly, but with f32 storage the flow stops developing once its per-step change is below half the spacing of the stored populations: the error is bounded by the stagnation estimate 3ε H²/(32 π² ν u_max) (ε = 2⁻²³), not by 1e-10");
+                }
+            }
         }
         _ => {
             let fine = PoiseuilleInput {
                 n: 2 * inp.n,
                 ..*inp
             };
-            let (err2, _) = crate::with_lattice!(inp.lattice, L => l2_error::<L>(&fine)?);
+            let (err2, _) = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T => l2_error::<L, T>(&fine)?));
             let order = (err / err2).log2();
             r.metric("l2_error", err).metric("l2_error_fine", err2);
             r.check_range("order", order, 1.8, 2.2);
             r.reference("order", 2.0);
-            r.why("halfway bounce-back with BGK is second order: the L2 error must fall by 4 (order 2 ± 0.2) from H = n to 2n");
+            r.metric(
+                "stagnation_bound_fine",
+                stagnation_bound(inp.precision, fine.n, inp.collision.tau(), inp.u_max),
+            );
+            r.why("halfway bounce-back with BGK is second order: the L2 error must fall by 4 (order 2 ± 0.2) from H = n to 2n; the storage's stagnation_bound (∝ ε H²/ν) must be well below both errors for the order to show (with f32 it is not at H ≥ 32 and τ near 0.8)");
         }
     }
     Ok(r)

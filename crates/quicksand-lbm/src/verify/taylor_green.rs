@@ -10,17 +10,20 @@ use crate::error::LbmError;
 use crate::fluid::{Fluid, FluidParams};
 use crate::grid::Grid;
 use crate::lattice::{Lattice, LatticeKind, CS2};
+use crate::real::{Precision, Real};
 
 #[derive(Debug, Clone, Copy)]
 pub struct TaylorGreenInput {
     pub tau: f64,
     pub n: usize,
     pub lattice: LatticeKind,
+    /// Storage of the populations (the kernels compute in f64 either way).
+    pub precision: Precision,
     /// Initial amplitude (lattice units); small, so that the flow is viscous.
     pub u0: f64,
 }
 
-fn amplitude<L: Lattice>(fl: &Fluid<L, f64>, grid: Grid, k: f64) -> f64 {
+fn amplitude<L: Lattice, T: Real>(fl: &Fluid<L, T>, grid: Grid, k: f64) -> f64 {
     let (mut num, mut den) = (0.0, 0.0);
     for z in 0..grid.nz {
         for y in 0..grid.ny {
@@ -39,13 +42,14 @@ fn amplitude<L: Lattice>(fl: &Fluid<L, f64>, grid: Grid, k: f64) -> f64 {
     num / den
 }
 
-/// Measured kinematic viscosity (lattice units) from the decay between two times.
-pub fn measured_nu<L: Lattice>(inp: &TaylorGreenInput) -> Result<f64, LbmError> {
+/// Measured kinematic viscosity (lattice units) from the decay between two times, with
+/// the populations stored as `T`.
+pub fn measured_nu<L: Lattice, T: Real>(inp: &TaylorGreenInput) -> Result<f64, LbmError> {
     if inp.n < 8 {
         return Err(LbmError::invalid("n", inp.n, ">= 8"));
     }
     let grid = Grid::new(inp.n, inp.n, inp.n);
-    let mut fl = Fluid::<L, f64>::new(grid, FluidParams::bgk(inp.tau))?;
+    let mut fl = Fluid::<L, T>::new(grid, FluidParams::bgk(inp.tau))?;
     let k = 2.0 * std::f64::consts::PI / inp.n as f64;
     let u0 = inp.u0;
     fl.init_with(|x, y, z| {
@@ -84,11 +88,13 @@ pub fn measured_nu<L: Lattice>(inp: &TaylorGreenInput) -> Result<f64, LbmError> 
 /// The `verify taylor-green` case: ν within 1 %.
 pub fn run(inp: &TaylorGreenInput) -> Result<Report, LbmError> {
     Collision::Bgk { tau: inp.tau }.validate()?;
-    let nu = crate::with_lattice!(inp.lattice, L => measured_nu::<L>(inp)?);
+    let nu = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T =>
+        measured_nu::<L, T>(inp)?));
     let mut r = Report::new("taylor-green");
     r.input("tau", inp.tau)
         .input("n", inp.n as u64)
         .input("lattice", inp.lattice.name())
+        .input("precision", inp.precision.name())
         .input("u0", inp.u0);
     r.input("collision", "bgk");
     r.check_relative("nu", nu, CS2 * (inp.tau - 0.5), 0.01);

@@ -59,7 +59,7 @@ pub(crate) fn fluid_state<L: Lattice>(
         accel: [0.0; 3],
         top_density: None,
     };
-    let slab = equilibrate_slab::<L>(&params, 96, &mf, 100_000, 1e-7)?;
+    let slab = equilibrate_slab::<L, f64>(&params, 96, &mf, 100_000, 1e-7)?;
     let rho_wall = match cfg.multiphase.wetting.as_str() {
         "liquid" => slab.rho_liquid,
         "fixed" => cfg.multiphase.wall_density,

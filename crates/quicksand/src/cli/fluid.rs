@@ -5,7 +5,7 @@ use anyhow::bail;
 use clap::{Args, Subcommand};
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::verify::{coexistence, laplace, poiseuille, taylor_green};
-use quicksand_lbm::{collision::MAGIC_DEFAULT, Collision, Forcing, LatticeKind};
+use quicksand_lbm::{collision::MAGIC_DEFAULT, Collision, Forcing, LatticeKind, Precision};
 use quicksand_report::Report;
 
 #[derive(Subcommand)]
@@ -41,6 +41,9 @@ pub struct ShanChenArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
+    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    #[arg(long, default_value = "f64")]
+    pub precision: String,
 }
 
 #[derive(Args)]
@@ -87,6 +90,9 @@ pub struct PoiseuilleArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
+    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    #[arg(long, default_value = "f64")]
+    pub precision: String,
 }
 
 #[derive(Args)]
@@ -100,6 +106,9 @@ pub struct TaylorGreenArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
+    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    #[arg(long, default_value = "f64")]
+    pub precision: String,
 }
 
 #[derive(Subcommand)]
@@ -142,6 +151,13 @@ pub(crate) fn tau(t: f64) -> anyhow::Result<f64> {
         bail!("invalid --tau {t}: allowed > 0.5 (the viscosity c_s²(τ − ½) must be positive)");
     }
     Ok(t)
+}
+
+pub(crate) fn precision(s: &str) -> anyhow::Result<Precision> {
+    match Precision::parse(s) {
+        Some(p) => Ok(p),
+        None => bail!("invalid --precision {s:?}: allowed f32, f64"),
+    }
 }
 
 fn forcing(s: &str) -> anyhow::Result<Forcing> {
@@ -233,6 +249,7 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
                 forcing,
                 tau,
                 lattice,
+                precision: precision(&a.sc.precision)?,
                 nz: a.nz,
                 max_steps: a.max_steps,
                 ..Default::default()
@@ -265,6 +282,7 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
                 forcing,
                 tau,
                 lattice,
+                precision: precision(&a.sc.precision)?,
                 n: a.n,
                 radii,
                 max_steps: a.max_steps,
@@ -288,6 +306,7 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
                 collision,
                 n: a.n,
                 lattice: lattice(&a.lattice)?,
+                precision: precision(&a.precision)?,
                 u_max: 0.01,
             })?
         }
@@ -299,6 +318,7 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
                 tau: tau(a.tau)?,
                 n: a.n,
                 lattice: lattice(&a.lattice)?,
+                precision: precision(&a.precision)?,
                 u0: 0.01,
             })?
         }
