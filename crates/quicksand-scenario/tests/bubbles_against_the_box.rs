@@ -87,7 +87,7 @@ fn bubbles_taller_than_the_deposit_get_a_warning() {
             .any(|w| w.contains("exceeds the deposit's height") && w.contains("about 27 nodes")),
         "{w:?}"
     );
-    // The demo's own 450 grains (about 120 nodes) hold its 30-node bubbles.
+    // The demo's own 430 grains (about 120 nodes) hold its 30-node bubbles.
     let w = bubble_warnings(&builtin::demo(0.92));
     assert!(!w.iter().any(|w| w.contains("deposit's height")), "{w:?}");
 }

@@ -67,7 +67,7 @@ fn a_step_limit_stops_with_3_and_resume_finishes_with_0() {
     let (code, err) = code_and_stderr(&quicksand(&args));
     assert_eq!(code, 3, "{err}");
     assert!(
-        err.contains("stopped after LBM step 7 of 19") && err.contains("--resume"),
+        err.contains("stopped after LBM step 7 of 32") && err.contains("--resume"),
         "{err}"
     );
     let o = quicksand(&["run".into(), "--resume".into(), dir.display().to_string()]);
@@ -75,7 +75,7 @@ fn a_step_limit_stops_with_3_and_resume_finishes_with_0() {
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("resuming from"), "{err}");
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON summary");
-    assert_eq!(summary["lbm_steps"], 19);
+    assert_eq!(summary["lbm_steps"], 32);
     assert!(dir.join("summary.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

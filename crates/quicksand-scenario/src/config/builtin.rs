@@ -162,9 +162,18 @@ pub fn paper(s: f64) -> Config {
 /// The demo at saturation `s`: the paper's physics (30 g, the same grains, fluid, contact
 /// law and motion shape) on a smaller, coarser model so that three scenarios finish in
 /// minutes on 2 cores. Reduced: the box (30 × 30 mm lateral, a deposit about 100 mm deep
-/// (3 m prototype) of 450 grains instead of 2400),
+/// (3 m prototype) of 430 grains instead of 2400),
 /// the resolution (about 7 nodes per grain diameter instead of 12.4), and the motion
 /// (a shorter ramped sine). Bubbles scale with the lattice (30 nodes across).
+///
+/// Kept from the paper where the reduction would change the physics (session 4,
+/// `/work/explore` runs): the porosity — pluviation friction 1.0 gives 0.408 against the
+/// paper's 0.41 (0.390 at 0.5, with 450 grains; 430 fit at 1.0); the fluid's bulk
+/// modulus — τ = 0.79 on the coarser lattice gives the paper case's K_f = 0.56 MPa (SPEC
+/// §9; τ = 1 here gives 0.19 MPa); and grains without fluid adhesion — neutral wetting,
+/// as the paper neglects "the adhesive force between solid particles due to the presence
+/// of the fluids" (§4); with fully wetted grains the lattice's surface tension (300–1000×
+/// water's) drives grains at a bubble unstable within 50–130 steps.
 pub fn demo(s: f64) -> Config {
     let mut c = paper(s);
     c.name = format!("demo-{}", saturation_suffix(s));
@@ -174,7 +183,10 @@ pub fn demo(s: f64) -> Config {
         dx_m: dx,
         nodes: [36, 36, 150],
     };
-    c.grains.count = 450;
+    c.grains.count = 430;
+    c.deposit.pluviation_friction = 1.0;
+    c.fluid.tau = 0.79;
+    c.multiphase.wetting = "neutral".into();
     c.bubbles.diameter_nodes = 30.0;
     c.motion.ramp_up_s_prototype = 1.0;
     c.motion.hold_s_prototype = 3.0;
