@@ -129,3 +129,34 @@ fn verdicts_print_as_the_report_writes_them() {
     assert_eq!(Verdict::NotReproduced.to_string(), "NOT REPRODUCED");
     assert_eq!(Verdict::NotApplicable.to_string(), "NOT APPLICABLE");
 }
+
+#[test]
+fn capillary_stress_in_the_desaturated_deposit_makes_its_r_u_not_comparable() {
+    // The session-4 demo study: the 92 % deposit's σ'_v0 at its bubble probe was 264.9 kPa
+    // against 13.6 kPa saturated, and its low r_u there was that divisor, not mitigation.
+    let mut members = vec![
+        done(1.0, [0.63, 0.47, 0.35], 0.024),
+        done(0.92, [0.49, 0.15, 0.37], 0.09),
+        done(0.82, [0.10, 0.04, 0.16], 0.06),
+    ];
+    let sigma = |m: &mut MemberOutcome, k: usize, v: f64| {
+        if let Ok(s) = m.result.as_mut() {
+            s.probes[k].initial_effective_stress_kpa = v;
+        }
+    };
+    // Within the factor 2 (bubbles disturb the packing a little): still compared.
+    let s0 = members[0].summary().unwrap().probes[1].initial_effective_stress_kpa;
+    sigma(&mut members[1], 1, 1.9 * s0);
+    assert_eq!(verdict(&members, "b"), Verdict::Reproduced);
+    // Twenty times the saturated value: (b) and (c) cannot be judged, and say why.
+    sigma(&mut members[1], 1, 20.0 * s0);
+    for id in ["b", "c"] {
+        let f = finding(&members, id);
+        assert_eq!(f.verdict, Verdict::NotApplicable, "{}", f.ours);
+        assert!(
+            f.ours.contains("capillary") && f.ours.contains("demo-s92"),
+            "{}",
+            f.ours
+        );
+    }
+}

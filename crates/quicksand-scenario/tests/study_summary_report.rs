@@ -86,7 +86,7 @@ fn report_has_settings_key_numbers_verdicts_and_relative_figure_links() {
     for needle in [
         "# Study `synthetic`",
         "## Settings",
-        "| grains | 430, 4.8–7.2 mm",
+        "| grains | 450, 4.8–7.2 mm",
         "36 × 36 × 150, d3q15, f64",
         "| δx | 0.8333 mm",
         "δt LBM (model)",

@@ -20,6 +20,14 @@ pub const LIQUEFIED_RU: f64 = 0.8;
 /// Peak r_u below which a desaturated deposit counts as not liquefied, at every probe
 /// (the paper: "remained below 0.5 for all levels").
 pub const NOT_LIQUEFIED_RU: f64 = 0.5;
+
+/// Largest ratio of a desaturated scenario's initial σ'_v0 to the saturated one's at the
+/// same probe for their r_u to be compared. The fluid is weightless (or buoyancy acts on
+/// the same grains) in both, so σ'_v0 = γ'z does not depend on S; the deposits of a study
+/// differ only by the bubbles' disturbance of the packing, well within a factor 2. Above
+/// it, σ'_v0 holds capillary stress (the lattice's surface tension is 300–1000× water's),
+/// and a low r_u = u_e/σ'_v0 there says nothing about the pore pressure.
+pub const SIGMA_V0_RATIO_MAX: f64 = 2.0;
 /// "Much larger": the 100 → 92 % drop of peak r_u must be at least this multiple of the
 /// 92 → 82 % change …
 pub const CONTRAST_FACTOR: f64 = 2.0;
@@ -120,6 +128,39 @@ fn desaturated(members: &[MemberOutcome]) -> Vec<(&MemberOutcome, &ScenarioSumma
             .total_cmp(&a.0.config.bubbles.target_saturation)
     });
     v
+}
+
+/// Why the desaturated members' r_u cannot be compared with the saturated one's: the
+/// probes where σ'_v0 exceeds [`SIGMA_V0_RATIO_MAX`] × the saturated σ'_v0. None when
+/// comparable, or when there is no finished saturated member to compare with.
+fn capillary_inflation(members: &[MemberOutcome]) -> Option<String> {
+    let (_, s0) = saturated(members).ok()?;
+    let mut hits = Vec::new();
+    for (m, s) in desaturated(members) {
+        for p in &s.probes {
+            let Some(p0) = s0.probes.iter().find(|q| q.depth_m == p.depth_m) else {
+                continue;
+            };
+            let ratio = p.initial_effective_stress_kpa / p0.initial_effective_stress_kpa;
+            if ratio > SIGMA_V0_RATIO_MAX {
+                hits.push(format!(
+                    "{} at {} m: σ'_v0 {:.1} kPa vs {:.1} kPa saturated",
+                    m.config.name,
+                    p.depth_m,
+                    p.initial_effective_stress_kpa,
+                    p0.initial_effective_stress_kpa
+                ));
+            }
+        }
+    }
+    (!hits.is_empty()).then(|| {
+        format!(
+            "the desaturated r_u are not comparable: the initial effective stress holds \
+             capillary stress ({}; more than {SIGMA_V0_RATIO_MAX} × the saturated value, \
+             which buoyant weight alone would give)",
+            hits.join("; ")
+        )
+    })
 }
 
 fn failed_desaturated(members: &[MemberOutcome]) -> Vec<&str> {
@@ -250,6 +291,15 @@ fn no_liquefaction_when_desaturated(members: &[MemberOutcome]) -> Finding {
     if !failed.is_empty() {
         parts.push(format!("not run to the end: {}", failed.join(", ")));
     }
+    if let Some(why) = capillary_inflation(members) {
+        return na(
+            id,
+            claim,
+            PAPER_B,
+            criterion,
+            format!("{}; {why}", parts.join("; ")),
+        );
+    }
     Finding {
         id,
         claim,
@@ -288,6 +338,9 @@ fn contrast(members: &[MemberOutcome]) -> Finding {
             "needs two finished desaturated scenarios".into(),
         );
     };
+    if let Some(why) = capillary_inflation(members) {
+        return na(id, claim, PAPER_C, criterion, why);
+    }
     if m1.config.bubbles.target_saturation <= m2.config.bubbles.target_saturation {
         return na(
             id,
