@@ -11,9 +11,11 @@ use quicksand_scenario::output::series::names;
 
 /// The demo's physics on a 22 × 22 × 48 lattice with 20 grains, one probe, 5 equilibration
 /// steps and 19 shaking steps (probes every 2 steps, checkpoints every 6, VTK every 6).
+/// τ = 1 (the demo's is 0.79) fixes the time step these step counts are written for.
 pub fn tiny() -> Config {
     let mut c = builtin::demo(1.0);
     c.name = "tiny".into();
+    c.fluid.tau = 1.0;
     c.domain.nodes = [22, 22, 48];
     c.grains.count = 20;
     c.run.equilibration_steps = 5;
