@@ -167,7 +167,7 @@ pub fn paper(s: f64) -> Config {
 /// (a shorter ramped sine). Bubbles scale with the lattice (30 nodes across).
 ///
 /// Kept from the paper where the reduction would change the physics (session 4,
-/// `/work/explore` runs): the porosity — pluviation friction 1.0 gives 0.408 against the
+/// `docs/demo_exploration.md`): the porosity — pluviation friction 1.0 gives 0.408 against the
 /// paper's 0.41 (0.390 at 0.5, with 450 grains; 430 fit at 1.0); the fluid's bulk
 /// modulus — τ = 0.79 on the coarser lattice gives the paper case's K_f = 0.56 MPa (SPEC
 /// §9; τ = 1 here gives 0.19 MPa); and grains without fluid adhesion — neutral wetting,
