@@ -102,27 +102,12 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         },
     )?;
     let grid = Grid::new(n, n, nz);
-    let mut fluid = Fluid::<D3Q15, f32>::new(
+    let mut fluid = liquid::<f32>(
         grid,
-        FluidParams {
-            collision: Collision::Trt {
-                tau,
-                magic: MAGIC_DEFAULT,
-            },
-            forcing: Forcing::Guo,
-            shan_chen: Some(ShanChen {
-                g: -5.2,
-                potential: Potential::Exponential {
-                    psi0: 1.0,
-                    rho0: 1.0,
-                },
-                rho_wall: RHO_L,
-            }),
-            accel: FluidGravity::Off.fluid_accel_lu(&units, g),
-            top_density: Some(RHO_L),
-        },
+        tau,
+        RHO_L,
+        FluidGravity::Off.fluid_accel_lu(&units, g),
     )?;
-    fluid.init_with(|_, _, _| (RHO_L, [0.0; 3]));
     for y in 0..n {
         for x in 0..n {
             fluid.set_solid(grid.idx(x, y, 0), 0);
@@ -187,14 +172,15 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
     Ok(r)
 }
 
-/// Per-step wall times of the timed steps, ms.
-struct Split {
-    ms_per_step: f64,
-    lbm: f64,
-    shan_chen: f64,
-    mapping: f64,
-    momentum_exchange: f64,
-    dem: f64,
+/// Milliseconds per LBM step: the wall time and the stages of [`CoupledSystem::times`].
+#[derive(Debug, Clone, Copy)]
+pub struct Split {
+    pub ms_per_step: f64,
+    pub lbm: f64,
+    pub shan_chen: f64,
+    pub mapping: f64,
+    pub momentum_exchange: f64,
+    pub dem: f64,
 }
 
 impl Split {
@@ -214,8 +200,41 @@ impl Split {
     }
 }
 
-/// One warm-up step (first mapping of the links, page faults), then `steps` timed ones.
-fn timed_steps<L: Lattice, T: Real>(
+/// Both benchmarks' pore liquid: the Shan–Chen liquid at rest at density `rho_l` (lattice)
+/// with wetting walls and a pressure face at that density, TRT and Guo forcing.
+fn liquid<T: Real>(
+    grid: Grid,
+    tau: f64,
+    rho_l: f64,
+    accel: [f64; 3],
+) -> Result<Fluid<D3Q15, T>, CouplingError> {
+    let mut fluid = Fluid::<D3Q15, T>::new(
+        grid,
+        FluidParams {
+            collision: Collision::Trt {
+                tau,
+                magic: MAGIC_DEFAULT,
+            },
+            forcing: Forcing::Guo,
+            shan_chen: Some(ShanChen {
+                g: -5.2,
+                potential: Potential::Exponential {
+                    psi0: 1.0,
+                    rho0: 1.0,
+                },
+                rho_wall: rho_l,
+            }),
+            accel,
+            top_density: Some(rho_l),
+        },
+    )?;
+    fluid.init_with(|_, _, _| (rho_l, [0.0; 3]));
+    Ok(fluid)
+}
+
+/// One warm-up step (first mapping of the links, page faults), then `steps` timed ones:
+/// the wall time per step and the stages' split (also `show --measure`'s timing).
+pub fn timed_steps<L: Lattice, T: Real>(
     sys: &mut CoupledSystem<L, T>,
     steps: usize,
 ) -> Result<Split, CouplingError> {
@@ -314,27 +333,12 @@ fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
         },
     )?;
     let grid = Grid::new(nx, nx, nz);
-    let mut fluid = Fluid::<D3Q15, f64>::new(
+    let mut fluid = liquid::<f64>(
         grid,
-        FluidParams {
-            collision: Collision::Trt {
-                tau,
-                magic: MAGIC_DEFAULT,
-            },
-            forcing: Forcing::Guo,
-            shan_chen: Some(ShanChen {
-                g: -5.2,
-                potential: Potential::Exponential {
-                    psi0: 1.0,
-                    rho0: 1.0,
-                },
-                rho_wall: rho_l,
-            }),
-            accel: FluidGravity::Off.fluid_accel_lu(&units, g),
-            top_density: Some(rho_l),
-        },
+        tau,
+        rho_l,
+        FluidGravity::Off.fluid_accel_lu(&units, g),
     )?;
-    fluid.init_with(|_, _, _| (rho_l, [0.0; 3]));
     let base = fluid.add_body(BodyMotion::STATIC);
     for y in 0..nx {
         for x in 0..nx {

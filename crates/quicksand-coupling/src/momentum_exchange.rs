@@ -162,10 +162,10 @@ pub fn collect_boundary<L: Lattice>(
                 }
                 let x = wrap(i, grid.nx);
                 let f = grid.idx(x, y, z);
-                // The fluid's links (bit j: x − e_j solid) name the candidates x + e_q,
-                // q = ī; only those are checked for this grain.
+                // The fluid's links (bit j: x − e_j solid; none at a solid node) name the
+                // candidates x + e_q, q = ī; only those are checked for this grain.
                 let mut cand = links[f];
-                if owner[f] != FLUID || cand == 0 {
+                if cand == 0 {
                     continue;
                 }
                 let mut dirs = 0u32;

@@ -86,8 +86,8 @@ pub fn triad_bandwidth_gbs(mib: usize) -> f64 {
 #[derive(Debug, Clone, Copy)]
 pub struct LbmBenchInput {
     pub lattice: LatticeKind,
-    /// Storage precision: 4 (f32) or 8 (f64) bytes.
-    pub precision_bytes: usize,
+    /// Storage precision of the populations.
+    pub precision: crate::Precision,
     pub n: usize,
     pub steps: usize,
     pub shan_chen: bool,
@@ -153,22 +153,12 @@ pub fn run(inp: &LbmBenchInput) -> Result<Report, LbmError> {
         return Err(LbmError::invalid("steps", inp.steps, ">= 1"));
     }
     let bandwidth = triad_bandwidth_gbs(512);
-    let mlups = crate::with_lattice!(inp.lattice, L => match inp.precision_bytes {
-        4 => run_steps::<L, f32>(inp)?,
-        _ => run_steps::<L, f64>(inp)?,
-    });
-    let bytes = bytes_per_cell(inp.lattice.q(), inp.precision_bytes, inp.shan_chen);
+    let mlups = crate::with_lattice!(inp.lattice, L => crate::with_real!(inp.precision, T => run_steps::<L, T>(inp)?));
+    let bytes = bytes_per_cell(inp.lattice.q(), inp.precision.bytes(), inp.shan_chen);
     let roofline_mlups = bandwidth * 1e9 / bytes as f64 / 1e6;
     let mut r = Report::new("bench-lbm");
     r.input("lattice", inp.lattice.name())
-        .input(
-            "precision",
-            if inp.precision_bytes == 4 {
-                "f32"
-            } else {
-                "f64"
-            },
-        )
+        .input("precision", inp.precision.name())
         .input("n", inp.n as u64)
         .input("steps", inp.steps as u64)
         .input("shan_chen", inp.shan_chen)

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use crate::boundary::bounce_back::{bounced, gather_in_row, gather_node, source_rows};
 use crate::boundary::{BodyMotion, FLUID};
-use crate::collision::avx512::{self, collide_chunk};
+use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
 use crate::collision::Rates;
 use crate::grid::Grid;
@@ -120,20 +120,12 @@ fn load_chunk<T: Real>(dst: &mut [f64; W], src: &[T]) {
     }
 }
 
-/// Stores the lanes of `mask` of a chunk at `dst`: whole aligned chunks with streaming
-/// stores when `simd`.
+/// Stores the lanes of `mask` of a chunk at `dst` (the portable path).
 ///
 /// # Safety
 /// `dst..dst + W` is in bounds and written by no other task.
 #[inline(always)]
-unsafe fn store_chunk<T: Real>(simd: bool, dst: *mut T, src: &[f64; W], mask: u8) {
-    #[cfg(target_arch = "x86_64")]
-    if simd {
-        // SAFETY: `simd` only where AVX-512F is available; bounds by the caller.
-        unsafe { avx512::store(dst, src, mask) };
-        return;
-    }
-    let _ = simd;
+unsafe fn store_chunk<T: Real>(dst: *mut T, src: &[f64; W], mask: u8) {
     for l in 0..W {
         if mask & (1 << l) != 0 {
             // SAFETY: bounds by the caller.
@@ -183,10 +175,6 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
         }
-        if simd {
-            // Streaming stores are weakly ordered: make them visible before the task ends.
-            avx512::store_fence();
-        }
     });
 }
 
@@ -201,6 +189,8 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     y: usize,
     z: usize,
 ) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = simd;
     let grid = &inp.grid;
     let nx = grid.nx;
     let base = grid.idx(0, y, z);
@@ -222,7 +212,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     }
     let mut fc = [[0.0f64; W]; Q_MAX];
     // Element phase of the row start in the destination: chunks whose first element is a
-    // multiple of W store whole aligned vectors, which can bypass the cache.
+    // multiple of W store whole aligned vectors (no store splits a cache line).
     let phase = (out.0 as usize / std::mem::size_of::<T>() + base) % W;
     let mut src_at = [0usize; Q_MAX];
     for (x0, mask) in chunks(phase, nx) {
@@ -254,10 +244,8 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         if simd {
             // Straight from `src` through the registers into `dst`; lanes next to a solid
             // take their bounce-back links, solid lanes keep their populations.
-            let mut links = [0u32; W];
-            if special {
-                links.copy_from_slice(&inp.links[base + x0..base + x0 + W]);
-            }
+            let links: Option<&[u32; W]> =
+                special.then(|| inp.links[base + x0..base + x0 + W].try_into().unwrap());
             let mut psi_at = [0usize; Q_MAX];
             if SC {
                 for i in 1..L::Q {
@@ -290,7 +278,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         g: inp.g,
                     }),
                     avx512::Special {
-                        links: &links,
+                        links,
                         solid,
                         bounce,
                     },
@@ -366,9 +354,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         }
         let mut rho_c = [0.0f64; W];
         let mut u_c = [[0.0f64; W]; 3];
-        collide_chunk::<L, FORCING>(
-            simd, &mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c,
-        );
+        collide::<L, FORCING, W>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
         if special {
             for l in 0..W {
                 if flags[l] == SOLID {
@@ -381,7 +367,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         for i in 0..L::Q {
             let d = i * n + base + x0;
             // SAFETY: this task owns row (y, z); [d, d + W) lies inside it.
-            unsafe { store_chunk(simd, out.0.add(d), &fc[i], mask) };
+            unsafe { store_chunk(out.0.add(d), &fc[i], mask) };
         }
         if let Some(m) = moments {
             for l in 0..W {

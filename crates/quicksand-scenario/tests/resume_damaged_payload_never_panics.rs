@@ -7,28 +7,15 @@ mod common;
 
 use std::fs;
 
-use common::{tiny, tmp_dir};
+use common::stopped_after_3_steps;
 use quicksand_scenario::checkpoint::{checkpoint_path, encode, read_verified};
-use quicksand_scenario::run::{self, Control, RunError};
+use quicksand_scenario::run::{self, Control};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 #[test]
 fn damaged_payloads_in_sound_containers_are_refused() {
-    let dir = tmp_dir("damaged-payload");
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(3),
-        },
-    );
-    assert!(
-        matches!(r, Err(RunError::Interrupted { step: 3, .. })),
-        "{r:?}"
-    );
+    let dir = stopped_after_3_steps("damaged-payload");
     let path = checkpoint_path(&dir, 3);
     let payload = read_verified(&path).unwrap();
     let ru = fs::read(dir.join("series/ru.csv")).unwrap();

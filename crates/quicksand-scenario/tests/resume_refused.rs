@@ -7,26 +7,13 @@ mod common;
 
 use std::fs;
 
-use common::{flip_a_bit, tiny, tmp_dir};
+use common::{flip_a_bit, stopped_after_3_steps, tmp_dir};
 use quicksand_scenario::checkpoint::{checkpoint_path, CheckpointError};
 use quicksand_scenario::run::{self, Control, RunError};
 
 /// A tiny run stopped after 3 shaking steps (one checkpoint, one sample row).
 fn stopped_run(name: &str) -> std::path::PathBuf {
-    let dir = tmp_dir(name);
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(3),
-        },
-    );
-    assert!(
-        matches!(r, Err(RunError::Interrupted { step: 3, .. })),
-        "{r:?}"
-    );
+    let dir = stopped_after_3_steps(name);
     assert!(checkpoint_path(&dir, 3).exists());
     dir
 }

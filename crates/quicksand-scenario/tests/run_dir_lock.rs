@@ -10,7 +10,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use common::{tiny, tmp_dir};
+use common::{stopped_after_3_steps, tiny, tmp_dir};
 use quicksand_scenario::run::{self, Control, RunError, LOCK_FILE};
 
 /// Every file under `dir`, by relative path, with its bytes.
@@ -60,20 +60,7 @@ fn assert_locked(r: Result<run::ScenarioSummary, RunError>, dir: &Path) {
 
 #[test]
 fn a_locked_directory_refuses_a_run_and_a_resume_and_keeps_every_byte() {
-    let dir = tmp_dir("lock-held");
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(3),
-        },
-    );
-    assert!(
-        matches!(r, Err(RunError::Interrupted { step: 3, .. })),
-        "{r:?}"
-    );
+    let dir = stopped_after_3_steps("lock-held");
     let lock = hold_lock(&dir);
     let before = snapshot(&dir);
     assert!(before.len() > 10, "{:?}", before.keys());

@@ -14,6 +14,7 @@
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
 
+#[cfg(test)]
 use super::node::Chunk;
 use super::Rates;
 use crate::forcing::{EDM, GUO, NONE, SHIFT};
@@ -41,47 +42,17 @@ pub(crate) fn available() -> bool {
     }
 }
 
-/// Collides the 8-lane chunk `f` in place: with the vector kernel when `simd` (the caller
-/// checked [`available`]), else with the portable one. Same arguments and bits as
-/// [`super::node::collide`].
-#[inline(always)]
-pub(crate) fn collide_chunk<L: Lattice, const FORCING: u8>(
-    simd: bool,
-    f: &mut Chunk<LANES>,
-    force: &[[f64; LANES]; 3],
-    accel: [f64; 3],
-    r: &Rates,
-    rho: &mut [f64; LANES],
-    u: &mut [[f64; LANES]; 3],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if simd {
-        // SAFETY: `simd` is set only where `available()` said the CPU has AVX-512F.
-        unsafe { collide::<L, FORCING>(f, force, accel, r, rho, u) };
-        return;
-    }
-    let _ = simd;
-    super::node::collide::<L, FORCING, LANES>(f, force, accel, r, rho, u);
-}
-
-/// Stores the lanes of `mask` of an 8-lane f64 chunk at `dst` as `T`. A full chunk whose
-/// destination is aligned to the vector (64 bytes for f64, 32 for f32) is written with
-/// non-temporal stores: no read-for-ownership of the destination lines, a third less
-/// memory traffic for the step. Callers issue [`store_fence`] before other threads read.
+/// Stores the lanes of `mask` of the vector `v` at `dst` as `T` (f32: rounded to
+/// nearest, as `as f32`). Regular stores: streaming (non-temporal) stores of the full
+/// aligned chunks made the step slower here at every size measured, D3Q15: one core, f64,
+/// 27 vs 35 MLUPS at 100³ (the populations fit the 480 MiB L3) and 31 vs 50 MLUPS at 170³
+/// (1.2 GB, the paper's lattice size); two cores without the prefetchw, 50 vs 92 MLUPS in
+/// f64 and 24 vs 127 in f32 (half-line streaming stores). lbmpy gains from them (126 →
+/// 166 MLUPS f64, `benches/lbmpy_compare.sh`) with rows padded to whole aligned lines,
+/// which this layout lacks.
 ///
 /// # Safety
 /// The CPU supports AVX-512F and VL; `dst..dst + 8` is valid for writes.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl")]
-pub(crate) unsafe fn store<T: crate::real::Real>(dst: *mut T, src: &[f64; LANES], mask: u8) {
-    // SAFETY: `src` holds LANES values; `dst` by the caller.
-    unsafe { store_vec(dst, _mm512_loadu_pd(src.as_ptr()), mask) }
-}
-
-/// [`store`] of a vector.
-///
-/// # Safety
-/// As [`store`].
 #[cfg(target_arch = "x86_64")]
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl")]
@@ -89,46 +60,15 @@ unsafe fn store_vec<T: crate::real::Real>(dst: *mut T, v: __m512d, mask: u8) {
     // SAFETY: by the caller.
     unsafe {
         if T::BYTES == 8 {
-            let p = dst.cast::<f64>();
-            if STREAM && mask == 0xff && (p as usize).is_multiple_of(64) {
-                _mm512_stream_pd(p, v);
-            } else {
-                _mm512_mask_storeu_pd(p, mask, v);
-            }
+            _mm512_mask_storeu_pd(dst.cast::<f64>(), mask, v);
         } else {
-            // Round to nearest, as `as f32`.
-            let h = _mm512_cvtpd_ps(v);
-            let p = dst.cast::<f32>();
-            if STREAM && mask == 0xff && (p as usize).is_multiple_of(32) {
-                _mm256_stream_ps(p, h);
-            } else {
-                _mm256_mask_storeu_ps(p, mask, h);
-            }
+            _mm256_mask_storeu_ps(dst.cast::<f32>(), mask, _mm512_cvtpd_ps(v));
         }
     }
 }
 
-/// Whether full aligned chunks are stored non-temporally. Off: on this machine streaming
-/// stores made the step slower at every size measured, D3Q15: one core, f64, 27 vs 35
-/// MLUPS at 100³ (the populations fit its 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB,
-/// the paper's lattice size); two cores without the prefetchw, 50 vs 92 MLUPS in f64 and
-/// 24 vs 127 in f32 (half-line streaming stores). lbmpy gains from them (126 → 166 MLUPS
-/// f64, `benches/lbmpy_compare.sh`) with rows padded to whole aligned lines, which this
-/// layout lacks. Kept, with the aligned chunks, to re-measure.
-const STREAM: bool = false;
-
 /// Prefetch distance, bytes (measured best among 128–768 on one core).
 const PREFETCH: usize = 256;
-
-/// Orders this thread's streaming stores before its later stores (`sfence`).
-#[inline]
-pub(crate) fn store_fence() {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: sfence has no preconditions (SSE, part of x86-64).
-    unsafe {
-        _mm_sfence()
-    };
-}
 
 /// e·v for a direction with components in {−1, 0, 1}: a sum of ±v_c in component order.
 /// (`inline(always)` rather than `target_feature`, which may not be combined: it is
@@ -152,11 +92,12 @@ unsafe fn edot(e: [i32; 3], v: &[__m512d; 3]) -> __m512d {
     acc.unwrap_or(_mm512_setzero_pd())
 }
 
-/// Collides the 8-lane chunk `f` in place, as [`super::node::collide`] with `W = 8`.
+/// Collides the 8-lane chunk `f` in place, as [`super::node::collide`] with `W = 8` (the
+/// unit test's entry to [`collide_regs`]).
 ///
 /// # Safety
 /// The CPU supports AVX-512F ([`available`]).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f")]
 pub(crate) unsafe fn collide<L: Lattice, const FORCING: u8>(
     f: &mut Chunk<LANES>,
@@ -210,7 +151,8 @@ unsafe fn load<T: crate::real::Real>(p: *const T) -> __m512d {
 /// the source x − e_i is solid), the solid lanes, and the value bounce-back returns on
 /// link (lane, direction).
 pub(crate) struct Special<'a, F> {
-    pub links: &'a [u32; LANES],
+    /// None for a chunk of plain fluid nodes.
+    pub links: Option<&'a [u32; LANES]>,
     pub solid: u8,
     pub bounce: F,
 }
@@ -260,9 +202,9 @@ where
         // hardware prefetchers follow well (+15 % measured on one core).
         _mm_prefetch::<_MM_HINT_T0>(s.as_ptr().wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
     }
-    // SAFETY: `links` holds 8 u32.
-    let links = unsafe { _mm256_loadu_si256(special.links.as_ptr().cast()) };
-    if special.links.iter().any(|&m| m != 0) {
+    if let Some(links) = special.links {
+        // SAFETY: `links` holds 8 u32.
+        let links = unsafe { _mm256_loadu_si256(links.as_ptr().cast()) };
         // Direction by direction (a constant index keeps `v` in registers), the lanes
         // with a link in that direction.
         for i in 1..L::Q {

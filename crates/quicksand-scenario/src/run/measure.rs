@@ -13,8 +13,6 @@
 //! Not included: the set-up (pluviation, the flat-slab fluid state) and the probe
 //! sampling, which run once or every few steps.
 
-use std::time::Instant;
-
 use serde::Serialize;
 
 use quicksand_coupling::FluidGravity;
@@ -154,23 +152,15 @@ fn measure_with<L: Lattice, T: Real>(cfg: &Config, steps: usize) -> Result<Measu
     let units = derived::units(cfg, fs.rho_liquid)?;
     let (dem, placed) = cloud(cfg, d.dt_dem_s, gravity)?;
     let (mut sys, _) = setup::coupled::<L, T>(cfg, &units, &fs, pot, dem, gravity)?;
-    sys.step()?;
-    let t0 = *sys.times();
-    let wall = Instant::now();
-    for _ in 0..steps {
-        sys.step()?;
-    }
-    let wall_s = wall.elapsed().as_secs_f64();
-    let t1 = *sys.times();
-    let per = |a: f64, b: f64| 1e3 * (a - b) / steps as f64;
+    let t = quicksand_coupling::bench::timed_steps(&mut sys, steps)?;
     let split = StageSplitMs {
-        lbm: per(t1.lbm, t0.lbm),
-        shan_chen: per(t1.shan_chen, t0.shan_chen),
-        mapping: per(t1.mapping, t0.mapping),
-        momentum_exchange: per(t1.momentum_exchange, t0.momentum_exchange),
-        dem: per(t1.dem, t0.dem),
+        lbm: t.lbm,
+        shan_chen: t.shan_chen,
+        mapping: t.mapping,
+        momentum_exchange: t.momentum_exchange,
+        dem: t.dem,
     };
-    let measured = 1e3 * wall_s / steps as f64;
+    let measured = t.ms_per_step;
     let grain_stages = split.shan_chen + split.mapping + split.momentum_exchange + split.dem;
     let scale = cfg.grains.count as f64 / placed as f64;
     let ms_per_step = measured + grain_stages * (scale - 1.0);

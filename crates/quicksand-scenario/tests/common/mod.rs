@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use quicksand_scenario::config::{builtin, Config};
 use quicksand_scenario::output::series::names;
+use quicksand_scenario::run::{self, Control, RunError};
 
 /// The demo's physics on a 22 × 22 × 48 lattice with 20 grains, one probe, 5 equilibration
 /// steps and 19 shaking steps (probes every 2 steps, checkpoints every 6, VTK every 6).
@@ -32,6 +33,26 @@ pub fn tiny() -> Config {
 
 /// Shaking steps of [`tiny`].
 pub const TINY_STEPS: u64 = 19;
+
+/// A [`tiny`] run in a fresh directory `name`, stopped after 3 shaking steps (its first
+/// checkpoint and sample rows written).
+pub fn stopped_after_3_steps(name: &str) -> PathBuf {
+    let dir = tmp_dir(name);
+    let r = run::run_with_control(
+        &tiny(),
+        &dir,
+        &mut |_| {},
+        &Control {
+            stop: None,
+            stop_after_steps: Some(3),
+        },
+    );
+    assert!(
+        matches!(r, Err(RunError::Interrupted { step: 3, .. })),
+        "{r:?}"
+    );
+    dir
+}
 
 /// A fresh directory under the system's temporary folder.
 pub fn tmp_dir(name: &str) -> PathBuf {

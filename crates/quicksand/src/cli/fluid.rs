@@ -328,11 +328,7 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
 pub fn bench(b: FluidBench) -> anyhow::Result<Report> {
     match b {
         FluidBench::Lbm(a) => {
-            let precision_bytes = match a.precision.as_str() {
-                "f32" => 4,
-                "f64" => 8,
-                other => bail!("invalid --precision {other:?}: allowed f32, f64"),
-            };
+            let precision = precision(&a.precision)?;
             if a.n < 8 {
                 bail!("invalid --n {}: allowed >= 8", a.n);
             }
@@ -345,7 +341,7 @@ pub fn bench(b: FluidBench) -> anyhow::Result<Report> {
             Ok(quicksand_lbm::bench::run(
                 &quicksand_lbm::bench::LbmBenchInput {
                     lattice: lattice(&a.lattice)?,
-                    precision_bytes,
+                    precision,
                     n: a.n,
                     steps: a.steps,
                     shan_chen: a.shan_chen,
