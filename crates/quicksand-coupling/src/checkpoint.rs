@@ -154,7 +154,6 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         c.map.first_body = first_body;
         c.map.owned = nodes;
         c.boundary = vec![Vec::new(); n];
-        c.boundary_rho = vec![Vec::new(); n];
         c.exchange = exchange;
         c.shan_chen = shan_chen;
         c.node_changes = node_changes;

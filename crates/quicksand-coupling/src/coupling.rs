@@ -144,8 +144,6 @@ pub struct FluidGrainCoupling {
     // --- scratch ---
     /// Per grain, the fluid nodes with boundary links into it.
     pub(crate) boundary: Vec<Vec<BoundaryNode>>,
-    /// Per grain, the densities of its boundary nodes.
-    pub(crate) boundary_rho: Vec<Vec<f64>>,
     pub(crate) exchange: Vec<GrainForce>,
     /// Per grain, the isotropic Ladd drag [ζ_t, ζ_r] of the last step (lattice units).
     pub(crate) drag: Vec<[f64; 2]>,
@@ -192,7 +190,6 @@ impl FluidGrainCoupling {
             params,
             map,
             boundary: vec![Vec::new(); n],
-            boundary_rho: vec![Vec::new(); n],
             exchange: vec![GrainForce::default(); n],
             drag: vec![[0.0; 2]; n],
             shan_chen: vec![GrainForce::default(); n],
@@ -391,17 +388,17 @@ impl FluidGrainCoupling {
         let links = fluid.node_links();
         let bodies = fluid.bodies();
         let f = fluid.populations();
+        let near_rho = fluid.near_density();
         let first = self.map.body(0);
         let rule = self.params.rule;
         let rho_ref = self.params.reference_density.unwrap_or(0.0);
         let map = &self.map;
         self.boundary
             .par_iter_mut()
-            .zip(self.boundary_rho.par_iter_mut())
             .zip(self.exchange.par_iter_mut())
             .zip(self.drag.par_iter_mut())
             .enumerate()
-            .for_each(|(p, (((boundary, rho), out), drag))| {
+            .for_each(|(p, ((boundary, out), drag))| {
                 let body = first + p as u32;
                 collect_boundary::<L>(
                     &grid,
@@ -414,7 +411,7 @@ impl FluidGrainCoupling {
                 );
                 let m = &bodies[body as usize];
                 let x = momentum_exchange::force_torque::<L, T>(
-                    &grid, f, m, boundary, rule, rho, rho_ref,
+                    &grid, f, near_rho, m, boundary, rule, rho_ref,
                 );
                 *out = GrainForce {
                     force: x.force,

@@ -253,25 +253,6 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// Densities ρ(x) = Σ_k f_k(x) of the boundary nodes into `rho`, one population array
-/// after the other (many independent loads in flight; the same sum order per node).
-pub fn boundary_density<L: Lattice, T: Real>(
-    grid: &Grid,
-    f: &[T],
-    nodes: &[BoundaryNode],
-    rho: &mut Vec<f64>,
-) {
-    let n = grid.n();
-    rho.clear();
-    rho.resize(nodes.len(), 0.0);
-    for k in 0..L::Q {
-        let fk = &f[k * n..(k + 1) * n];
-        for (r, b) in rho.iter_mut().zip(nodes) {
-            *r += fk[b.fluid as usize].to_f64();
-        }
-    }
-}
-
 /// The momentum exchange with one grain: force and torque (about its centre) and the
 /// isotropic drag of the Ladd term, lattice units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -283,15 +264,18 @@ pub struct Exchange {
     pub drag: [f64; 2],
 }
 
-/// Force, torque and drag from the boundary nodes of one grain; `rho` is scratch for
-/// their densities.
+/// Force, torque and drag from the boundary nodes of one grain; `near_rho` holds the
+/// density Σ_k f*_k(x) of each node next to a solid ([`Fluid::near_density`], summed by
+/// the fluid's bounce-back staging from these populations).
+///
+/// [`Fluid::near_density`]: quicksand_lbm::Fluid::near_density
 pub fn force_torque<L: Lattice, T: Real>(
     grid: &Grid,
     f: &[T],
+    near_rho: &[f64],
     body: &BodyMotion,
     nodes: &[BoundaryNode],
     rule: MomentumRule,
-    rho: &mut Vec<f64>,
     rho_ref: f64,
 ) -> Exchange {
     let n = grid.n();
@@ -302,10 +286,9 @@ pub fn force_torque<L: Lattice, T: Real>(
     // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     let spinning = body.omega != [0.0; 3];
-    boundary_density::<L, T>(grid, f, nodes, rho);
-    for (j, &b) in nodes.iter().enumerate() {
+    for &b in nodes {
         let x = b.fluid as usize;
-        let rho = rho[j];
+        let rho = near_rho[x];
         for i in b.links() {
             let e = L::E[i];
             let fi = f[i * n + x].to_f64();

@@ -1,7 +1,7 @@
 //! The fluid solver: state (populations, solid map, body motions), parameters and
 //! scratch kept apart; one `step` runs ψ pass → fused stream/collide → pressure face.
 
-use crate::boundary::{pressure, BodyMotion, FLUID};
+use crate::boundary::{bounce_back, pressure, BodyMotion, FLUID};
 use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq;
 use crate::error::LbmError;
@@ -106,8 +106,13 @@ pub struct Fluid<L: Lattice, T: Real> {
     /// Nodes whose owner changed since the flags were last brought up to date.
     changed: Vec<usize>,
     all_dirty: bool,
-    /// Whether [`Fluid::prepare`] ran since the last step (flags and ψ are current).
+    /// Whether [`Fluid::prepare`] ran since the last step (flags, staged bounce-back and
+    /// ψ are current).
     prepared: bool,
+    /// Whether a body's motion changed since the bounce-back was staged.
+    restage: bool,
+    /// Density Σ f* of each fluid node next to a solid, from the last staging.
+    near_rho: Vec<f64>,
     rho: Vec<f64>,
     u: Vec<[f64; 3]>,
     _lattice: std::marker::PhantomData<L>,
@@ -148,6 +153,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             changed: Vec::new(),
             all_dirty: true,
             prepared: false,
+            restage: false,
+            near_rho: vec![0.0; n],
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
             _lattice: std::marker::PhantomData,
@@ -198,6 +205,9 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Sets the rigid motion of body `b` (lattice units).
     pub fn set_body_motion(&mut self, b: u32, motion: BodyMotion) {
+        if self.bodies[b as usize] != motion {
+            self.restage = true;
+        }
         self.bodies[b as usize] = motion;
     }
 
@@ -230,6 +240,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// x − e_i is solid (0 for solid nodes), as of the last [`Fluid::prepare`] or step.
     pub fn node_links(&self) -> &[u32] {
         &self.links
+    }
+
+    /// Per node next to a solid (flag 1), its density Σ_k f*_k summed in k order, as of
+    /// the last [`Fluid::prepare`] (or the last step's set-up); other entries are stale.
+    pub fn near_density(&self) -> &[f64] {
+        &self.near_rho
     }
 
     /// Owner of each node (`FLUID` or a body id).
@@ -396,15 +412,32 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.advance(true);
     }
 
-    /// Brings the node flags up to date and computes the pseudopotential ψ the next step
-    /// will use, from the populations as they are now. The next [`Fluid::step`] then skips
-    /// both, so a coupling can read [`Fluid::psi`] (the Shan–Chen force on its solids)
-    /// before it sets the bodies' motions for that step. Populations or ownership changed
-    /// after this call would not be seen by ψ: call it after them.
+    /// Brings the node flags up to date, stages the bounce-back ([`bounce_back::stage`])
+    /// and computes the pseudopotential ψ the next step will use, from the populations
+    /// and body motions as they are now. The next [`Fluid::step`] then skips them, so a
+    /// coupling can read [`Fluid::psi`] (the Shan–Chen force on its solids) before it sets
+    /// the bodies' motions for that step (the step restages the bounce-back with the
+    /// motions it finds; ψ keeps the densities of this call). Populations or ownership
+    /// changed after this call would not be seen by ψ: call it after them.
     pub fn prepare(&mut self) {
         self.refresh_flags();
+        self.stage_bounce_back();
         self.psi_pass();
         self.prepared = true;
+    }
+
+    fn stage_bounce_back(&mut self) {
+        bounce_back::stage::<L, T>(
+            &self.grid,
+            &mut self.f,
+            &self.flags,
+            &self.links,
+            &self.row_flagged,
+            &self.owner,
+            &self.bodies,
+            &mut self.near_rho,
+        );
+        self.restage = false;
     }
 
     fn psi_pass(&mut self) {
@@ -422,9 +455,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 grid: self.grid,
                 src: &self.f,
                 owner: &self.owner,
-                bodies: &self.bodies,
                 flags: &self.flags,
-                links: &self.links,
                 row_flagged: &self.row_flagged,
                 rates: self.rates,
                 psi: &[],
@@ -446,7 +477,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     fn advance(&mut self, with_moments: bool) {
         if !std::mem::take(&mut self.prepared) {
             self.refresh_flags();
+            self.stage_bounce_back();
             self.psi_pass();
+        } else if self.restage {
+            self.stage_bounce_back();
         }
         let sc = self.params.shan_chen;
         let accel = self.params.accel;
@@ -460,9 +494,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             grid: self.grid,
             src: &self.f,
             owner: &self.owner,
-            bodies: &self.bodies,
             flags: &self.flags,
-            links: &self.links,
             row_flagged: &self.row_flagged,
             rates: self.rates,
             psi: &self.psi,

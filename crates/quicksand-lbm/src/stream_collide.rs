@@ -2,18 +2,19 @@
 //!
 //! One step reads post-collision populations `src` (time t), pulls them along the links
 //! (x − e_i → x), collides with the Shan–Chen and body forces, and writes post-collision
-//! populations `dst` (time t + 1). Rows (y, z) whose 3 × 3 neighbourhood holds no solid
-//! node take a chunked fast path: contiguous loads of W nodes per direction into a
-//! stack buffer, a straight-line collision per lane that vectorises, contiguous stores.
-//! Other rows, and the two periodic ends of every row, take the per-node path with
-//! bounce-back. Kernels are free functions over slices; planes run in parallel with
+//! populations `dst` (time t + 1). The interior of every row goes by chunks of W nodes:
+//! contiguous loads per direction, the collision in vector registers, contiguous
+//! stores; the two periodic ends of every row take the per-node path. Halfway
+//! bounce-back needs no branch here: its returned populations are staged beforehand in
+//! the solid source slots that the links pull from (`boundary::bounce_back::stage`), so
+//! only solid lanes (which keep their populations) are special. Kernels are free functions over slices; planes run in parallel with
 //! rayon, each node written by exactly one task, so results do not depend on the
 //! thread count.
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{bounced, gather_in_row, gather_node, source_rows};
-use crate::boundary::{BodyMotion, FLUID};
+use crate::boundary::bounce_back::source_rows;
+use crate::boundary::FLUID;
 use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
 use crate::collision::Rates;
@@ -51,11 +52,8 @@ pub(crate) struct StepInput<'a, T> {
     pub grid: Grid,
     pub src: &'a [T],
     pub owner: &'a [u32],
-    pub bodies: &'a [BodyMotion],
     /// Per node: [`PLAIN`], [`NEAR`] (fluid with a solid source) or [`SOLID`].
     pub flags: &'a [u8],
-    /// Per fluid node: bit i set when its source x − e_i is solid.
-    pub links: &'a [u32],
     /// Per (y, z) row: whether any node of the row is flagged.
     pub row_flagged: &'a [bool],
     pub rates: Rates,
@@ -220,7 +218,9 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
         }
         let flags = &inp.flags[base + x0..base + x0 + W];
-        let special = flagged && flags.iter().any(|&f| f != PLAIN);
+        // Bounce-back is staged in the solid slots (`bounce_back::stage`): only solid
+        // lanes need care.
+        let special = flagged && flags.iter().any(|&f| f == SOLID);
         let mut solid = 0u8;
         if special {
             for l in 0..W {
@@ -242,27 +242,18 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         }
         #[cfg(target_arch = "x86_64")]
         if simd {
-            // Straight from `src` through the registers into `dst`; lanes next to a solid
-            // take their bounce-back links, solid lanes keep their populations.
-            let links: Option<&[u32; W]> =
-                special.then(|| inp.links[base + x0..base + x0 + W].try_into().unwrap());
+            // Straight from `src` through the registers into `dst`; solid lanes keep their
+            // populations.
             let mut psi_at = [0usize; Q_MAX];
             if SC {
                 for i in 1..L::Q {
                     psi_at[i] = ((psi_row[i] + x0) as isize + L::E[i][0] as isize) as usize;
                 }
             }
-            let mut rho_here = [None; W];
-            let bounce = |l: usize, i: usize| {
-                let x = x0 + l;
-                let xs = Grid::wrap(x, -L::E[i][0], nx);
-                let body = &inp.bodies[inp.owner[src_row[i] - i * n + xs] as usize];
-                bounced::<L, T>(grid, inp.src, body, [x, y, z], i, &mut rho_here[l])
-            };
             // SAFETY: AVX-512 checked by the caller; the source ranges lie in `src` (bounds
             // checked inside); this task owns row (y, z) of `out`, [base + x0, + W) of it.
             let (rho, u) = unsafe {
-                avx512::chunk::<L, T, FORCING, _>(
+                avx512::chunk::<L, T, FORCING>(
                     inp.src,
                     &src_at,
                     out.0,
@@ -277,11 +268,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         center: base + x0,
                         g: inp.g,
                     }),
-                    avx512::Special {
-                        links,
-                        solid,
-                        bounce,
-                    },
+                    solid,
                 )
             };
             if let Some(m) = moments {
@@ -328,30 +315,8 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         for i in 0..L::Q {
             load_chunk(&mut fc[i], &inp.src[src_at[i]..src_at[i] + W]);
         }
-        // Lanes next to a solid redo their gather with bounce-back; solid lanes are
-        // collided as garbage and then restored below (they keep their populations).
-        if special {
-            for l in 0..W {
-                if flags[l] == NEAR {
-                    let mut g = [0.0f64; Q_MAX];
-                    gather_in_row::<L, T>(
-                        grid,
-                        inp.src,
-                        inp.owner,
-                        inp.bodies,
-                        &src_row,
-                        inp.links[base + x0 + l],
-                        x0 + l,
-                        y,
-                        z,
-                        &mut g,
-                    );
-                    for i in 0..L::Q {
-                        fc[i][l] = g[i];
-                    }
-                }
-            }
-        }
+        // Solid lanes are collided as garbage and then restored below (they keep their
+        // populations).
         let mut rho_c = [0.0f64; W];
         let mut u_c = [[0.0f64; W]; 3];
         collide::<L, FORCING, W>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
@@ -390,8 +355,8 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     }
 }
 
-/// The per-node path: periodic wrap, and bounce-back when `SOLIDS` (a row near a solid).
-/// Solid nodes are left untouched.
+/// The per-node path: periodic wrap; when `SOLIDS` (a row near a solid), solid nodes are
+/// left untouched.
 ///
 /// # Safety
 /// Writes only node (x, y, z) of `out` and of the moments.
@@ -406,28 +371,15 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 ) {
     let grid = &inp.grid;
     let id = grid.idx(x, y, z);
+    if SOLIDS && inp.owner[id] != FLUID {
+        return;
+    }
+    // A plain pull: bounce-back links find their values staged in the solid slots.
     let mut g = [0.0f64; Q_MAX];
-    if SOLIDS {
-        if inp.owner[id] != FLUID {
-            return;
-        }
-        gather_node::<L, T>(
-            grid,
-            inp.src,
-            inp.owner,
-            inp.bodies,
-            inp.links[id],
-            x,
-            y,
-            z,
-            &mut g,
-        );
-    } else {
-        let n = grid.n();
-        for i in 0..L::Q {
-            let e = L::E[i];
-            g[i] = inp.src[i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])].to_f64();
-        }
+    let n = grid.n();
+    for i in 0..L::Q {
+        let e = L::E[i];
+        g[i] = inp.src[i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])].to_f64();
     }
     let mut f: Chunk<1> = [[0.0]; Q_MAX];
     for i in 0..L::Q {
@@ -471,15 +423,14 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
     psi.par_chunks_mut(nxy).enumerate().for_each(|(z, plane)| {
-        let mut f = [0.0f64; Q_MAX];
         let mut rho_row = vec![0.0f64; grid.nx];
         let chunked = grid.nx >= W + 2;
         for y in 0..grid.ny {
             let src_row = source_rows::<L>(&grid, y, z);
             let row = grid.idx(0, y, z);
             // Densities of the row's interior by chunks of W (contiguous loads, the same
-            // additions in the same order as one node at a time); the ends, nodes next to
-            // a solid and solid nodes one by one below.
+            // additions in the same order as one node at a time), the ends one by one
+            // below; bounce-back links pull the values staged in the solid slots.
             if chunked {
                 let mut next = 1;
                 while next < grid.nx - 1 {
@@ -504,32 +455,14 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
                     plane[local] = psi_wall;
                     continue;
                 }
-                let rho = if flag == PLAIN && x > 0 && x + 1 < grid.nx {
-                    if chunked {
-                        rho_row[x]
-                    } else {
-                        let mut s = 0.0;
-                        for i in 0..L::Q {
-                            s += inp.src
-                                [((src_row[i] + x) as isize - L::E[i][0] as isize) as usize]
-                                .to_f64();
-                        }
-                        s
-                    }
+                let rho = if chunked && x > 0 && x + 1 < grid.nx {
+                    rho_row[x]
                 } else {
-                    gather_in_row::<L, T>(
-                        &grid,
-                        inp.src,
-                        inp.owner,
-                        inp.bodies,
-                        &src_row,
-                        inp.links[id],
-                        x,
-                        y,
-                        z,
-                        &mut f,
-                    );
-                    f[..L::Q].iter().sum()
+                    let mut s = 0.0;
+                    for i in 0..L::Q {
+                        s += inp.src[src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx)].to_f64();
+                    }
+                    s
                 };
                 plane[local] = psi_of(rho);
             }

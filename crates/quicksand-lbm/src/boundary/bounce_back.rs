@@ -4,13 +4,17 @@
 //! f_i(x, t+1) = f*_ī(x, t) (+ the moving-wall term of [`super::moving_wall`]). The wall
 //! lies halfway along the link.
 //!
-//! In the pull scheme used here, "source node x − e_i is solid" triggers the rule.
+//! In the pull scheme used here, "source node x − e_i is solid" triggers the rule; the
+//! returned populations are staged in the solid source slots before the step ([`stage`]).
+
+use rayon::prelude::*;
 
 use super::moving_wall::ladd_term;
 use super::BodyMotion;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
+use crate::stream_collide::{SyncPtr, NEAR};
 
 /// Start of the source row of each direction for row (y, z): `src_row[i]` is the SoA index
 /// of population i at node (0, y − e_iy, z − e_iz).
@@ -30,81 +34,89 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
     r
 }
 
-/// Pulls the post-streaming populations of fluid node (x, y, z) from `src` (post-collision
-/// populations, SoA), applying bounce-back on its `links` (bit i: source x − e_i solid).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn gather_node<L: Lattice, T: Real>(
+/// Stages the halfway bounce-back of the coming step in the source grid itself: for every
+/// fluid node x next to a solid and each of its links i (source s = x − e_i solid, bit i
+/// of `links[x]`), writes [`bounced`] — f*_ī(x) plus the moving-wall term of the body
+/// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
+/// ρ(x) = Σ_k f*_k(x) (summed in k order) goes to `near_rho[x]`, for the momentum
+/// exchange. The stream–collide
+/// step and the ψ pass then pull every fluid node alike, with no bounce-back branch.
+///
+/// Slot (i, s) is the pull source of exactly one node, s + e_i, so no two links write the
+/// same slot; the pass reads only fluid nodes and writes only solid ones, so planes run
+/// in parallel and the order does not matter. A solid node's other slots are never
+/// pulled by a fluid node; nothing reads solid populations as fluid (mass, momentum and
+/// moments are over fluid nodes). Staging again after a body's motion changed gives the
+/// new wall term, as the fluid slots it reads are untouched.
+pub(crate) fn stage<L: Lattice, T: Real>(
     grid: &Grid,
-    src: &[T],
+    f: &mut [T],
+    flags: &[u8],
+    links: &[u32],
+    row_flagged: &[bool],
     owner: &[u32],
     bodies: &[BodyMotion],
-    links: u32,
-    x: usize,
-    y: usize,
-    z: usize,
-    f: &mut [f64; Q_MAX],
-) {
-    let rows = source_rows::<L>(grid, y, z);
-    gather_in_row::<L, T>(grid, src, owner, bodies, &rows, links, x, y, z, f);
-}
-
-/// [`gather_node`] with the source rows of (y, z) precomputed by [`source_rows`].
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn gather_in_row<L: Lattice, T: Real>(
-    grid: &Grid,
-    src: &[T],
-    owner: &[u32],
-    bodies: &[BodyMotion],
-    rows: &[usize; Q_MAX],
-    links: u32,
-    x: usize,
-    y: usize,
-    z: usize,
-    f: &mut [f64; Q_MAX],
+    near_rho: &mut [f64],
 ) {
     let n = grid.n();
-    let interior = x > 0 && x + 1 < grid.nx;
-    let mut rho_here: Option<f64> = None;
-    for i in 0..L::Q {
-        let e = L::E[i];
-        let xs = if interior {
-            (x as isize - e[0] as isize) as usize
-        } else {
-            Grid::wrap(x, -e[0], grid.nx)
-        };
-        let si = rows[i] + xs;
-        if links & (1 << i) == 0 {
-            f[i] = src[si].to_f64();
-        } else {
-            let body = &bodies[owner[si - i * n] as usize];
-            f[i] = bounced::<L, T>(grid, src, body, [x, y, z], i, &mut rho_here);
+    assert_eq!(f.len(), L::Q * n);
+    assert_eq!(near_rho.len(), n);
+    let ptr = SyncPtr(f.as_mut_ptr());
+    let rho_out = SyncPtr(near_rho.as_mut_ptr());
+    (0..grid.nz).into_par_iter().for_each(|z| {
+        for y in 0..grid.ny {
+            if !row_flagged[grid.row(y, z)] {
+                continue;
+            }
+            let rows = source_rows::<L>(grid, y, z);
+            let base = grid.idx(0, y, z);
+            for x in 0..grid.nx {
+                let id = base + x;
+                let mut m = links[id];
+                if m == 0 || flags[id] != NEAR {
+                    continue;
+                }
+                let mut fx = [0.0f64; Q_MAX];
+                for (k, v) in fx.iter_mut().enumerate().take(L::Q) {
+                    // SAFETY: a slot of fluid node `id`, which this pass never writes.
+                    *v = unsafe { ptr.0.add(k * n + id).read() }.to_f64();
+                }
+                let column = |k: usize| fx[k];
+                let rho: f64 = fx[..L::Q].iter().sum();
+                // SAFETY: node `id` belongs to this task's plane.
+                unsafe { rho_out.write(id, rho) };
+                while m != 0 {
+                    let i = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
+                    let si = rows[i] + xs;
+                    let body = &bodies[owner[si - i * n] as usize];
+                    let v = bounced::<L>(grid, &column, rho, body, [x, y, z], i);
+                    // SAFETY: slot (i, s) of solid node s is written by this link alone.
+                    unsafe { ptr.write(si, T::from_f64(v)) };
+                }
+            }
         }
-    }
+    });
 }
 
 /// The population that halfway bounce-back returns into fluid node `at` along direction
 /// i, whose source node belongs to `body`: f*_ī(x) plus the moving-wall term at the link
-/// midpoint. `rho_here` caches the node's density Σ f*(x) for that term.
+/// midpoint. `column(k)` is f*_k(x) and `rho` the node's density Σ f*(x).
 #[inline]
-pub(crate) fn bounced<L: Lattice, T: Real>(
+pub(crate) fn bounced<L: Lattice>(
     grid: &Grid,
-    src: &[T],
+    column: &impl Fn(usize) -> f64,
+    rho: f64,
     body: &BodyMotion,
     at: [usize; 3],
     i: usize,
-    rho_here: &mut Option<f64>,
 ) -> f64 {
-    let n = grid.n();
-    let id = grid.idx(at[0], at[1], at[2]);
     let e = L::E[i];
     let o = L::OPP[i];
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
-    let mut v = src[o * n + id].to_f64();
+    let mut v = column(o);
     if moving {
-        let rho =
-            *rho_here.get_or_insert_with(|| (0..L::Q).map(|k| src[k * n + id].to_f64()).sum());
         let p = [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c] as f64);
         let ub = body.velocity_at(p, [grid.nx as f64, grid.ny as f64, grid.nz as f64]);
         v += ladd_term::<L>(i, rho, ub);

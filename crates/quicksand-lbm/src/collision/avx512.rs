@@ -147,16 +147,6 @@ unsafe fn load<T: crate::real::Real>(p: *const T) -> __m512d {
     }
 }
 
-/// The bounce-back and solid lanes of a chunk for [`chunk`]: per lane the links (bit i:
-/// the source x − e_i is solid), the solid lanes, and the value bounce-back returns on
-/// link (lane, direction).
-pub(crate) struct Special<'a, F> {
-    /// None for a chunk of plain fluid nodes.
-    pub links: Option<&'a [u32; LANES]>,
-    pub solid: u8,
-    pub bounce: F,
-}
-
 /// Where [`chunk`] finds ψ: lane 0 of the neighbour x + e_i at `psi[at[i]]`, of the node
 /// itself at `psi[center]`; and G.
 #[derive(Clone, Copy)]
@@ -168,8 +158,8 @@ pub(crate) struct ShanChenRows<'a> {
 }
 
 /// The fast path's whole work for a chunk of 8 nodes, in registers: pulls population i
-/// of lane l from `src[src_at[i] + l]` (or takes the bounce-back value on the lane's
-/// links), collides, keeps the populations of solid lanes, and stores the lanes of
+/// of lane l from `src[src_at[i] + l]` (bounce-back links find their values staged
+/// there), collides, keeps the populations of the `solid` lanes, and stores the lanes of
 /// `mask` at `dst[dst_at + i n + l]` ([`store`]). Returns ρ and u of the lanes.
 ///
 /// # Safety
@@ -178,7 +168,7 @@ pub(crate) struct ShanChenRows<'a> {
 #[cfg(target_arch = "x86_64")]
 #[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx512f,avx512vl")]
-pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8, F>(
+pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
     src: &[T],
     src_at: &[usize; Q_MAX],
     dst: *mut T,
@@ -188,11 +178,8 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8, 
     r: &Rates,
     mask: u8,
     sc: Option<ShanChenRows<'_>>,
-    mut special: Special<'_, F>,
-) -> (__m512d, [__m512d; 3])
-where
-    F: FnMut(usize, usize) -> f64,
-{
+    solid: u8,
+) -> (__m512d, [__m512d; 3]) {
     let mut v = [_mm512_setzero_pd(); Q_MAX];
     for i in 0..L::Q {
         let s = &src[src_at[i]..src_at[i] + LANES];
@@ -201,22 +188,6 @@ where
         // Software prefetch a few lines ahead: 2 × Q streams per thread are more than the
         // hardware prefetchers follow well (+15 % measured on one core).
         _mm_prefetch::<_MM_HINT_T0>(s.as_ptr().wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
-    }
-    if let Some(links) = special.links {
-        // SAFETY: `links` holds 8 u32.
-        let links = unsafe { _mm256_loadu_si256(links.as_ptr().cast()) };
-        // Direction by direction (a constant index keeps `v` in registers), the lanes
-        // with a link in that direction.
-        for i in 1..L::Q {
-            let lanes = _mm256_test_epi32_mask(links, _mm256_set1_epi32(1 << i));
-            let mut m = lanes;
-            while m != 0 {
-                let l = m.trailing_zeros() as usize;
-                m &= m - 1;
-                let b = (special.bounce)(l, i);
-                v[i] = _mm512_mask_mov_pd(v[i], 1 << l, _mm512_set1_pd(b));
-            }
-        }
     }
     // The Shan–Chen force F = −G ψ(x) Σ w_i ψ(x + e_i) e_i, in the portable kernel's
     // order (`stream_collide`).
@@ -249,10 +220,10 @@ where
     // SAFETY: AVX-512F by this function's contract.
     let out = unsafe { collide_regs::<L, FORCING>(&mut v, force, accel, r) };
     for i in 0..L::Q {
-        if special.solid != 0 {
+        if solid != 0 {
             // SAFETY: the node's own range, inside `src` (it is the destination range).
             let own = unsafe { load(src.as_ptr().add(dst_at + i * n)) };
-            v[i] = _mm512_mask_blend_pd(special.solid, v[i], own);
+            v[i] = _mm512_mask_blend_pd(solid, v[i], own);
         }
         // SAFETY: by the caller.
         unsafe { store_vec(dst.add(dst_at + i * n), v[i], mask) };
