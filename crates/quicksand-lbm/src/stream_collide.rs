@@ -220,7 +220,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         let flags = &inp.flags[base + x0..base + x0 + W];
         // Bounce-back is staged in the solid slots (`bounce_back::stage`): only solid
         // lanes need care.
-        let special = flagged && flags.iter().any(|&f| f == SOLID);
+        let special = flagged && flags.contains(&SOLID);
         let mut solid = 0u8;
         if special {
             for l in 0..W {
