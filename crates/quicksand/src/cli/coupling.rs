@@ -1,6 +1,7 @@
 //! `verify sphere-drag|rotating-sphere|buoyancy|settling|permeability` and
 //! `bench coupled`: flags, their ranges, and dispatch to quicksand-coupling.
 
+use anyhow::Context;
 use clap::{Args, Subcommand};
 use quicksand_coupling::verify::{buoyancy, permeability, rotating_sphere, settling, sphere_drag};
 use quicksand_report::Report;
@@ -85,13 +86,18 @@ pub fn bench(b: CouplingBench) -> anyhow::Result<Report> {
             if steps == 0 {
                 anyhow::bail!("--steps = 0 is out of range: must be >= 1");
             }
-            Ok(quicksand_coupling::bench::run(
-                &quicksand_coupling::bench::BenchInput {
-                    paper,
-                    packed,
-                    steps,
-                },
-            )?)
+            let inp = quicksand_coupling::bench::BenchInput {
+                paper,
+                packed,
+                steps,
+            };
+            // Inside a pool, as `run` does: the stepping thread is then a worker, so the
+            // many parallel loops of a coupled step do not each hand their work to the pool
+            // and sleep until it is done.
+            let pool = rayon::ThreadPoolBuilder::new()
+                .build()
+                .context("building the thread pool")?;
+            Ok(pool.install(|| quicksand_coupling::bench::run(&inp))?)
         }
     }
 }
