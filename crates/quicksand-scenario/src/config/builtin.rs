@@ -91,7 +91,6 @@ pub fn paper(s: f64) -> Config {
             forcing: "guo".into(),
             precision: "f64".into(),
             fluid_gravity: false,
-            top: "pressure".into(),
         },
         multiphase: Multiphase {
             potential: "exp".into(),

@@ -106,8 +106,6 @@ pub struct Fluid {
     pub precision: String,
     /// Body force ρ g on the fluid (true), or weightless fluid with buoyant grains (false).
     pub fluid_gravity: bool,
-    /// pressure | closed: the top face of the fluid.
-    pub top: String,
 }
 
 /// Shan–Chen single-component multiphase parameters.
@@ -378,12 +376,6 @@ impl Config {
             "supported collision operators",
         )?;
         positive("fluid.magic", f.magic, "TRT Λ = (τ⁺ − ½)(τ⁻ − ½)")?;
-        one_of(
-            "fluid.top",
-            &f.top,
-            &["pressure", "closed"],
-            "top faces of the fluid",
-        )?;
         one_of(
             "fluid.forcing",
             &f.forcing,

@@ -45,11 +45,6 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
     ),
     ("fluid.precision", "f64 | f32 storage of the populations"),
     (
-        "fluid.top",
-        "pressure: the top layer held at the liquid's coexistence density (open, drained) | \
-         closed: a rigid lid moving with the base (fixed fluid mass: bubbles are stable)",
-    ),
-    (
         "fluid.fluid_gravity",
         "false: weightless fluid, buoyant grains (paper); true: body force ρ g on the fluid",
     ),

@@ -201,9 +201,7 @@ pub(crate) fn coupled<L: Lattice, T: Real>(
             rho_wall: fs.rho_wall,
         }),
         accel,
-        // Closed: no pressure face; the box is periodic in z, so the top layer's upper
-        // neighbours are the base layer (z = 0), a lid moving with the base.
-        top_density: (cfg.fluid.top == "pressure").then_some(fs.rho_top),
+        top_density: Some(fs.rho_top),
     };
     let mut fluid = Fluid::<L, T>::new(grid, params)?;
     // Hydrostatic liquid: dp/dz = ρ g_z, linearised with the liquid's dp/dρ.
