@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Wall, G0};
-use quicksand_lbm::boundary::BodyMotion;
+use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::MAGIC_DEFAULT;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
@@ -267,8 +267,15 @@ fn digest<L: Lattice, T: Real>(sys: &CoupledSystem<L, T>) -> String {
             h = h.wrapping_mul(0x0100_0000_01b3);
         }
     };
-    for v in sys.fluid.populations() {
-        eat(v.to_f64());
+    // Fluid nodes only: what a solid node's slots hold (bounce-back values staged for the
+    // next pull) is not part of the result.
+    let f = sys.fluid.populations();
+    let owner = sys.fluid.owner();
+    let n = owner.len();
+    for i in 0..L::Q {
+        for (id, _) in owner.iter().enumerate().filter(|(_, &o)| o == FLUID) {
+            eat(f[i * n + id].to_f64());
+        }
     }
     let p = sys.dem.particles();
     for i in 0..p.len() {

@@ -421,12 +421,13 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// changed after this call would not be seen by ψ: call it after them.
     pub fn prepare(&mut self) {
         self.refresh_flags();
-        self.stage_bounce_back();
+        self.stage_bounce_back(false);
         self.psi_pass();
         self.prepared = true;
     }
 
-    fn stage_bounce_back(&mut self) {
+    /// `rho_known`: only the motions changed since the last staging.
+    fn stage_bounce_back(&mut self, rho_known: bool) {
         bounce_back::stage::<L, T>(
             &self.grid,
             &mut self.f,
@@ -436,6 +437,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             &self.owner,
             &self.bodies,
             &mut self.near_rho,
+            rho_known,
         );
         self.restage = false;
     }
@@ -477,10 +479,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     fn advance(&mut self, with_moments: bool) {
         if !std::mem::take(&mut self.prepared) {
             self.refresh_flags();
-            self.stage_bounce_back();
+            self.stage_bounce_back(false);
             self.psi_pass();
         } else if self.restage {
-            self.stage_bounce_back();
+            self.stage_bounce_back(true);
         }
         let sc = self.params.shan_chen;
         let accel = self.params.accel;

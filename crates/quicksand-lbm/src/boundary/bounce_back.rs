@@ -39,8 +39,10 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 /// of `links[x]`), writes [`bounced`] — f*_ī(x) plus the moving-wall term of the body
 /// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
 /// ρ(x) = Σ_k f*_k(x) (summed in k order) goes to `near_rho[x]`, for the momentum
-/// exchange. The stream–collide
-/// step and the ψ pass then pull every fluid node alike, with no bounce-back branch.
+/// exchange; with `rho_known` (a restaging after the bodies' motions changed, the
+/// populations unchanged) it is read from there instead of summed again. The
+/// stream–collide step and the ψ pass then pull every fluid node alike, with no
+/// bounce-back branch.
 ///
 /// Slot (i, s) is the pull source of exactly one node, s + e_i, so no two links write the
 /// same slot; the pass reads only fluid nodes and writes only solid ones, so planes run
@@ -57,6 +59,7 @@ pub(crate) fn stage<L: Lattice, T: Real>(
     owner: &[u32],
     bodies: &[BodyMotion],
     near_rho: &mut [f64],
+    rho_known: bool,
 ) {
     let n = grid.n();
     assert_eq!(f.len(), L::Q * n);
@@ -76,22 +79,27 @@ pub(crate) fn stage<L: Lattice, T: Real>(
                 if m == 0 || flags[id] != NEAR {
                     continue;
                 }
-                let mut fx = [0.0f64; Q_MAX];
-                for (k, v) in fx.iter_mut().enumerate().take(L::Q) {
-                    // SAFETY: a slot of fluid node `id`, which this pass never writes.
-                    *v = unsafe { ptr.0.add(k * n + id).read() }.to_f64();
-                }
-                let column = |k: usize| fx[k];
-                let rho: f64 = fx[..L::Q].iter().sum();
+                // SAFETY: a slot of fluid node `id`, which this pass never writes.
+                let column = |k: usize| unsafe { ptr.0.add(k * n + id).read() }.to_f64();
                 // SAFETY: node `id` belongs to this task's plane.
-                unsafe { rho_out.write(id, rho) };
+                let rho = if rho_known {
+                    unsafe { rho_out.0.add(id).read() }
+                } else {
+                    let mut fx = [0.0f64; Q_MAX];
+                    for (k, v) in fx.iter_mut().enumerate().take(L::Q) {
+                        *v = column(k);
+                    }
+                    let rho: f64 = fx[..L::Q].iter().sum();
+                    unsafe { rho_out.write(id, rho) };
+                    rho
+                };
                 while m != 0 {
                     let i = m.trailing_zeros() as usize;
                     m &= m - 1;
                     let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
                     let si = rows[i] + xs;
                     let body = &bodies[owner[si - i * n] as usize];
-                    let v = bounced::<L>(grid, &column, rho, body, [x, y, z], i);
+                    let v = bounced::<L>(grid, column(L::OPP[i]), rho, body, [x, y, z], i);
                     // SAFETY: slot (i, s) of solid node s is written by this link alone.
                     unsafe { ptr.write(si, T::from_f64(v)) };
                 }
@@ -102,20 +110,19 @@ pub(crate) fn stage<L: Lattice, T: Real>(
 
 /// The population that halfway bounce-back returns into fluid node `at` along direction
 /// i, whose source node belongs to `body`: f*_ī(x) plus the moving-wall term at the link
-/// midpoint. `column(k)` is f*_k(x) and `rho` the node's density Σ f*(x).
+/// midpoint. `f_out` is f*_ī(x) and `rho` the node's density Σ f*(x).
 #[inline]
 pub(crate) fn bounced<L: Lattice>(
     grid: &Grid,
-    column: &impl Fn(usize) -> f64,
+    f_out: f64,
     rho: f64,
     body: &BodyMotion,
     at: [usize; 3],
     i: usize,
 ) -> f64 {
     let e = L::E[i];
-    let o = L::OPP[i];
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
-    let mut v = column(o);
+    let mut v = f_out;
     if moving {
         let p = [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c] as f64);
         let ub = body.velocity_at(p, [grid.nx as f64, grid.ny as f64, grid.nz as f64]);
