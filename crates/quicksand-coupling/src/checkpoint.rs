@@ -153,7 +153,7 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         let c = &mut self.coupling;
         c.map.first_body = first_body;
         c.map.owned = nodes;
-        c.boundary = vec![Vec::new(); n];
+        c.links = vec![Default::default(); n];
         c.exchange = exchange;
         c.shan_chen = shan_chen;
         c.node_changes = node_changes;

@@ -6,16 +6,14 @@
 //! motion and runs the stream/collide with bounce-back. Between the two a caller may move
 //! the grains' velocities (the implicit coupling, [`CouplingParams::implicit_drag`]).
 
-use rayon::prelude::*;
-
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::{Fluid, Lattice, Real};
 
 use crate::error::CouplingError;
+use crate::link_pass;
 use crate::mapping::OwnershipMap;
-use crate::momentum_exchange::{self, collect_boundary, BoundaryNode, MomentumRule};
+use crate::momentum_exchange::MomentumRule;
 use crate::refill;
-use crate::shan_chen_solid;
 use crate::timing::{timed, StageTimes};
 
 /// A grain as the fluid sees it, lattice units (ω in radians per step).
@@ -142,8 +140,8 @@ pub struct FluidGrainCoupling {
     pub(crate) params: CouplingParams,
     pub(crate) map: OwnershipMap,
     // --- scratch ---
-    /// Per grain, the fluid nodes with boundary links into it.
-    pub(crate) boundary: Vec<Vec<BoundaryNode>>,
+    /// Per grain, the sums of the link pass.
+    pub(crate) links: Vec<link_pass::Acc>,
     pub(crate) exchange: Vec<GrainForce>,
     /// Per grain, the isotropic Ladd drag [ζ_t, ζ_r] of the last step (lattice units).
     pub(crate) drag: Vec<[f64; 2]>,
@@ -189,7 +187,7 @@ impl FluidGrainCoupling {
         Ok(Self {
             params,
             map,
-            boundary: vec![Vec::new(); n],
+            links: vec![link_pass::Acc::default(); n],
             exchange: vec![GrainForce::default(); n],
             drag: vec![[0.0; 2]; n],
             shan_chen: vec![GrainForce::default(); n],
@@ -304,10 +302,9 @@ impl FluidGrainCoupling {
         let mut times = self.times;
         timed(&mut times.mapping, || self.map_grains(fluid, grains));
         timed(&mut times.lbm, || fluid.prepare());
-        timed(&mut times.momentum_exchange, || {
-            self.exchange(fluid, grains)
-        });
-        timed(&mut times.shan_chen, || self.shan_chen_force(fluid));
+        // The Shan–Chen force on the solids is summed in the same pass (its time is in
+        // momentum_exchange).
+        timed(&mut times.momentum_exchange, || self.exchange(fluid));
         self.times = times;
         for p in 0..self.len() {
             let mut t = self.exchange[p];
@@ -381,73 +378,43 @@ impl FluidGrainCoupling {
         }
     }
 
-    /// Stage 2: boundary links and momentum exchange, in parallel over grains.
-    fn exchange<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>, grains: &[GrainLu]) {
-        let grid = fluid.grid();
-        let owner = fluid.owner();
-        let links = fluid.node_links();
-        let bodies = fluid.bodies();
-        let f = fluid.populations();
-        let near_rho = fluid.near_density();
-        let first = self.map.body(0);
-        let rule = self.params.rule;
-        let rho_ref = self.params.reference_density.unwrap_or(0.0);
-        let map = &self.map;
-        self.boundary
-            .par_iter_mut()
-            .zip(self.exchange.par_iter_mut())
-            .zip(self.drag.par_iter_mut())
-            .enumerate()
-            .for_each(|(p, ((boundary, out), drag))| {
-                let body = first + p as u32;
-                collect_boundary::<L>(
-                    &grid,
-                    owner,
-                    links,
-                    body,
-                    &grains[p],
-                    map.owned(p),
-                    boundary,
-                );
-                let m = &bodies[body as usize];
-                let x = momentum_exchange::force_torque::<L, T>(
-                    &grid, f, near_rho, m, boundary, rule, rho_ref,
-                );
-                *out = GrainForce {
-                    force: x.force,
-                    torque: x.torque,
-                };
-                *drag = x.drag;
-            });
-    }
-
-    /// Stage 4: Shan–Chen force between the fluid and each grain's solid nodes.
-    fn shan_chen_force<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>) {
-        let Some(sc) = fluid.params().shan_chen else {
-            self.shan_chen.fill(GrainForce::default());
-            return;
+    /// Stages 2 and 4 in one pass over the boundary links ([`crate::link_pass`]): the
+    /// momentum exchange with the populations the coming bounce-back reflects and the
+    /// Shan–Chen force between the fluid and each grain's solid nodes.
+    fn exchange<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>) {
+        let sc = fluid.params().shan_chen;
+        let psi_ref = match (sc, self.params.reference_density) {
+            (Some(sc), Some(r)) => sc.potential.psi(r, sc.g),
+            _ => 0.0,
         };
-        let grid = fluid.grid();
-        let psi = fluid.psi();
-        let bodies = fluid.bodies();
-        let first = self.map.body(0);
-        let psi_ref = self
-            .params
-            .reference_density
-            .map(|r| sc.potential.psi(r, sc.g))
-            .unwrap_or(0.0);
-        self.boundary
-            .par_iter()
-            .zip(self.shan_chen.par_iter_mut())
-            .enumerate()
-            .for_each(|(p, (boundary, out))| {
-                let m = &bodies[(first + p as u32) as usize];
-                let (fo, to) =
-                    shan_chen_solid::force_torque::<L>(&grid, psi, sc.g, m, boundary, psi_ref);
-                *out = GrainForce {
-                    force: fo,
-                    torque: to,
-                };
-            });
+        let inp = link_pass::LinkInput {
+            grid: fluid.grid(),
+            f: fluid.populations(),
+            owner: fluid.owner(),
+            flags: fluid.node_flags(),
+            links: fluid.node_links(),
+            near_rho: fluid.near_density(),
+            bodies: fluid.bodies(),
+            psi: sc.map(|s| (fluid.psi(), s.g)),
+            first: self.map.body(0),
+            count: self.len(),
+            rule: self.params.rule,
+            rho_ref: self.params.reference_density.unwrap_or(0.0),
+            psi_ref,
+        };
+        self.links.resize(self.len(), link_pass::Acc::default());
+        link_pass::run::<L, T>(&inp, &mut self.links);
+        for (p, a) in self.links.iter().enumerate() {
+            let x = a.exchange();
+            self.exchange[p] = GrainForce {
+                force: x.force,
+                torque: x.torque,
+            };
+            self.drag[p] = x.drag;
+            self.shan_chen[p] = GrainForce {
+                force: a.sc_force,
+                torque: a.sc_torque,
+            };
+        }
     }
 }

@@ -21,6 +21,7 @@ pub mod checkpoint;
 pub mod coupling;
 pub mod error;
 pub mod frame;
+mod link_pass;
 pub mod mapping;
 pub mod momentum_exchange;
 pub mod refill;

@@ -283,55 +283,20 @@ pub fn force_torque<L: Lattice, T: Real>(
     let mut force = [0.0; 3];
     let mut torque = [0.0; 3];
     let mut drag = [0.0; 2];
-    // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
-    let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
-    let spinning = body.omega != [0.0; 3];
     for &b in nodes {
         let x = b.fluid as usize;
         let rho = near_rho[x];
         for i in b.links() {
-            let e = L::E[i];
             let fi = f[i * n + x].to_f64();
-            let xb = b.midpoint::<L>(i);
-            let r = lever(xb, body.center, dims);
-            // u_b = v + ω × r, as `BodyMotion::velocity_at` (same lever, same bits).
-            let ub = if !moving {
-                [0.0; 3]
-            } else if spinning {
-                let v = body.velocity;
-                let w = body.omega;
-                [
-                    v[0] + w[1] * r[2] - w[2] * r[1],
-                    v[1] + w[2] * r[0] - w[0] * r[2],
-                    v[2] + w[0] * r[1] - w[1] * r[0],
-                ]
-            } else {
-                body.velocity
-            };
-            let f_back = if moving {
-                let eu = e[0] as f64 * ub[0] + e[1] as f64 * ub[1] + e[2] as f64 * ub[2];
-                fi - 2.0 * L::W[i] * rho * eu / CS2
-            } else {
-                fi
-            };
-            // Minus the exchange of a uniform fluid at rest at ρ_ref (CouplingParams).
-            let background = 2.0 * L::W[i] * rho_ref;
-            let mut dp = [0, 1, 2].map(|c| e[c] as f64 * (fi + f_back - background));
-            if rule == MomentumRule::GalileanInvariant {
-                for c in 0..3 {
-                    dp[c] -= ub[c] * (fi - f_back);
-                }
-            }
+            let r = lever(b.midpoint::<L>(i), body.center, dims);
+            let (dp, dr) = link_terms::<L>(body, r, rho, fi, i, rule, rho_ref);
             let t = cross(r, dp);
             for c in 0..3 {
                 force[c] += dp[c];
                 torque[c] += t[c];
             }
-            let ci = 2.0 * L::W[i] * rho / CS2;
-            let ee = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) as f64;
-            let re = cross(r, e.map(|c| c as f64));
-            drag[0] += ci * ee;
-            drag[1] += ci * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
+            drag[0] += dr[0];
+            drag[1] += dr[1];
         }
     }
     Exchange {
@@ -339,4 +304,60 @@ pub fn force_torque<L: Lattice, T: Real>(
         torque,
         drag: drag.map(|d| d / 3.0),
     }
+}
+
+/// One link's momentum exchange ΔP and drag terms [c_i |e_i|², c_i |r × e_i|²]: the
+/// population f*_i(x) = `fi` towards the solid, the fluid node's density `rho`, the lever
+/// `r` from the body's centre to the link midpoint (minimum image).
+#[inline]
+pub(crate) fn link_terms<L: Lattice>(
+    body: &BodyMotion,
+    r: [f64; 3],
+    rho: f64,
+    fi: f64,
+    i: usize,
+    rule: MomentumRule,
+    rho_ref: f64,
+) -> ([f64; 3], [f64; 2]) {
+    let e = L::E[i];
+    // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
+    let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
+    // u_b = v + ω × r, as `BodyMotion::velocity_at` (same lever, same bits).
+    let ub = if !moving {
+        [0.0; 3]
+    } else if body.omega != [0.0; 3] {
+        let v = body.velocity;
+        let w = body.omega;
+        [
+            v[0] + w[1] * r[2] - w[2] * r[1],
+            v[1] + w[2] * r[0] - w[0] * r[2],
+            v[2] + w[0] * r[1] - w[1] * r[0],
+        ]
+    } else {
+        body.velocity
+    };
+    let f_back = if moving {
+        let eu = e[0] as f64 * ub[0] + e[1] as f64 * ub[1] + e[2] as f64 * ub[2];
+        fi - 2.0 * L::W[i] * rho * eu / CS2
+    } else {
+        fi
+    };
+    // Minus the exchange of a uniform fluid at rest at ρ_ref (CouplingParams).
+    let background = 2.0 * L::W[i] * rho_ref;
+    let mut dp = [0, 1, 2].map(|c| e[c] as f64 * (fi + f_back - background));
+    if rule == MomentumRule::GalileanInvariant {
+        for c in 0..3 {
+            dp[c] -= ub[c] * (fi - f_back);
+        }
+    }
+    let ci = 2.0 * L::W[i] * rho / CS2;
+    let ee = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) as f64;
+    let re = cross(r, e.map(|c| c as f64));
+    (
+        dp,
+        [
+            ci * ee,
+            ci * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]),
+        ],
+    )
 }
