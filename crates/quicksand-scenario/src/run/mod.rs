@@ -33,6 +33,7 @@ mod setup;
 mod shake;
 pub mod small_strain;
 mod state;
+pub mod transfer;
 
 pub use health::KE_FACTOR;
 pub use lock::LOCK_FILE;

@@ -650,7 +650,8 @@ fn record<L: Lattice, T: Real>(
     Ok(samples)
 }
 
-/// G_0, V_s and f_0 from the run's τ–γ series ([`super::small_strain`]): the fit window
+/// G_0, V_s and f_0 from the run's τ–γ series ([`super::small_strain`]) and from its
+/// transfer function base → probes ([`super::transfer`]): the τ–γ fit window
 /// is the ramped sine's steady part (the whole record otherwise); the deposit's height is
 /// its surface after pluviation, × N; its saturated density ρ_s (1 − n) + ρ_f n S with the
 /// porosity n of the grains below that surface and the saturation S placed.
@@ -695,13 +696,16 @@ fn small_strain_of<L: Lattice, T: Real>(
         })
         .collect();
     let rows = tau.time_s.len().min(gamma.time_s.len());
-    super::small_strain::estimate(
-        &tau.time_s[..rows],
-        &probes,
-        window,
-        height_model * cfg.domain.g_level,
-        rho,
-    )
+    let height_m = height_model * cfg.domain.g_level;
+    let transfer = match (
+        Series::read(&Quantity::Motion.path(out)),
+        Series::read(&Quantity::Acceleration.path(out)),
+    ) {
+        (Ok(m), Ok(a)) => super::transfer::from_series(&m, &a, height_m, rho),
+        _ => None,
+    };
+    super::small_strain::estimate(&tau.time_s[..rows], &probes, window, height_m, rho)
+        .map(|s| super::small_strain::SmallStrain { transfer, ..s })
 }
 
 /// `summary.json`, `run.json` and the figures.

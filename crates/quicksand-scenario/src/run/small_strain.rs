@@ -14,6 +14,10 @@
 //! V_s = √(G_0/ρ_sat) with the deposit's saturated density, and f_0 = V_s/(4H) with H the
 //! prototype height of the deposit (velocities are the same in model and prototype; H
 //! scales by N).
+//!
+//! These local τ–γ fits did not resolve the skeleton's modulus (README, "Small-strain
+//! stiffness"); the run's summary also carries f_0 from the transfer function
+//! ([`super::transfer`]) in [`SmallStrain::transfer`].
 
 use serde::Serialize;
 
@@ -46,6 +50,10 @@ pub struct SmallStrain {
     pub density_kg_m3: f64,
     /// Prototype time window of the fit, s.
     pub window_s: [f64; 2],
+    /// f_0, V_s and G_0 from the transfer function base → probes
+    /// ([`super::transfer`]), which needs no local stress or strain; `None` when the run
+    /// has no acceleration series.
+    pub transfer: Option<super::transfer::Transfer>,
 }
 
 /// Least-squares slope of `y` against `x` with the means removed, and r²; `None` with
@@ -116,6 +124,7 @@ pub fn estimate(
         height_m,
         density_kg_m3,
         window_s,
+        transfer: None,
     })
 }
 
