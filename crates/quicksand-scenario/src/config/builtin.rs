@@ -5,6 +5,8 @@
 //!   30 g, fluid 1000 kg/m³ and 5.0 Pa·s, the ramped-sine motion.
 //! - `demo-s100|s92|s82`: the same physics reduced to finish in minutes (see [`demo`]).
 //! - `resonance`: 0.01 g at 3 Hz on the paper's deposit (paper §4.1).
+//! - `resonance-broadband`, `demo-resonance`: a broadband multisine on the paper's and the
+//!   demo's deposit, for f_0 from the transfer function (the K_n calibration, issue 5).
 //! - `elcentro`: the paper's deposit under El Centro 1940 (NGA RSN6, component 180).
 
 use super::*;
@@ -44,6 +46,14 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     (
         "resonance",
         "paper deposit, 0.01 g at 3 Hz: low-strain G_0, V_s and f_0",
+    ),
+    (
+        "resonance-broadband",
+        "paper deposit, multisine 0.05 g peak, 3–30 Hz: f_0, V_s, G_0 from the transfer function",
+    ),
+    (
+        "demo-resonance",
+        "reduced deposit, the same multisine: the K_n calibration run",
     ),
     (
         "elcentro",
@@ -126,6 +136,7 @@ pub fn paper(s: f64) -> Config {
             kind: "ramped-sine".into(),
             peak_accel_g_prototype: 0.2,
             frequency_hz_prototype: 2.0,
+            band_hz_prototype: [2.0, 40.0],
             ramp_up_s_prototype: 4.5,
             hold_s_prototype: 7.5,
             ramp_down_s_prototype: 13.0,
@@ -209,6 +220,38 @@ pub fn resonance() -> Config {
     c
 }
 
+/// The broadband input for f_0 from the transfer function (`run::transfer`): a
+/// multisine of 0.05 g peak with lines 3–30 Hz (f_0 of the paper's deposit, 8.2 Hz, and of
+/// the 3 m demo deposit, 10–20 Hz, inside), 0.25 s cosine ramps around 2.25 s, and 0.25 s
+/// of rest after it for the response to decay. The paper's 3 Hz sine has no energy near
+/// f_0, so `resonance` reports f_0 from its τ–γ fit only.
+fn broadband(c: &mut Config) {
+    c.motion.kind = "multisine".into();
+    c.motion.peak_accel_g_prototype = 0.05;
+    c.motion.band_hz_prototype = [3.0, 30.0];
+    c.motion.ramp_up_s_prototype = 0.25;
+    c.motion.hold_s_prototype = 2.25;
+    c.motion.ramp_down_s_prototype = 0.25;
+    c.run.duration_s = Some(3.0);
+}
+
+/// `resonance` with the broadband input ([`broadband`]).
+pub fn resonance_broadband() -> Config {
+    let mut c = paper(1.0);
+    c.name = "resonance-broadband".into();
+    broadband(&mut c);
+    c
+}
+
+/// The demo deposit under the broadband input: the K_n calibration run (README,
+/// "Small-strain stiffness").
+pub fn demo_resonance() -> Config {
+    let mut c = demo(1.0);
+    c.name = "demo-resonance".into();
+    broadband(&mut c);
+    c
+}
+
 /// The paper's deposit under El Centro 1940, scaled to PGA 0.2 g.
 pub fn elcentro() -> Config {
     let mut c = paper(1.0);
@@ -229,6 +272,8 @@ pub fn scenario(name: &str) -> Option<Config> {
         "demo-s92" => demo(0.92),
         "demo-s82" => demo(0.82),
         "resonance" => resonance(),
+        "resonance-broadband" => resonance_broadband(),
+        "demo-resonance" => demo_resonance(),
         "elcentro" => elcentro(),
         _ => return None,
     })

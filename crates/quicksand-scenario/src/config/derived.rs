@@ -10,7 +10,9 @@ use quicksand_lbm::units::{Units, UnitsParams};
 
 use super::builtin::{ELCENTRO_AT2, ELCENTRO_NAME};
 use super::{invalid, Config, ConfigError};
-use crate::motion::{parse_peer, read_peer, BaseMotion, GroundMotion, MotionSource, RampedSine};
+use crate::motion::{
+    parse_peer, read_peer, BaseMotion, GroundMotion, MotionSource, Multisine, RampedSine,
+};
 
 /// Mach number of the base motion above which a run is refused (SPEC §9 aims < 0.05).
 pub const MACH_ERROR: f64 = 0.1;
@@ -98,6 +100,16 @@ pub fn base_motion(cfg: &Config) -> Result<BaseMotion, ConfigError> {
             };
             MotionSource::Record(GroundMotion::from_peer(&rec, 1.0).map_err(err)?)
         }
+        "multisine" => MotionSource::Multisine(
+            Multisine::new(
+                m.peak_accel_g_prototype,
+                m.band_hz_prototype,
+                m.ramp_up_s_prototype,
+                m.hold_s_prototype,
+                m.ramp_down_s_prototype,
+            )
+            .map_err(err)?,
+        ),
         _ => MotionSource::RampedSine(RampedSine {
             peak_accel_g: m.peak_accel_g_prototype,
             frequency_hz: m.frequency_hz_prototype,

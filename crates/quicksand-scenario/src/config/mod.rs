@@ -184,12 +184,14 @@ pub struct Bubbles {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Motion {
-    /// ramped-sine | record.
+    /// ramped-sine | record | multisine.
     pub kind: String,
     /// Peak acceleration of the ramped sine, g (prototype).
     pub peak_accel_g_prototype: f64,
     /// Frequency of the ramped sine, Hz (prototype).
     pub frequency_hz_prototype: f64,
+    /// Lowest and highest line of the multisine, Hz (prototype).
+    pub band_hz_prototype: [f64; 2],
     /// Ramp-up time to the peak, s (prototype).
     pub ramp_up_s_prototype: f64,
     /// Time at the peak amplitude, s (prototype).
@@ -526,7 +528,7 @@ impl Config {
         one_of(
             "motion.kind",
             &mo.kind,
-            &["ramped-sine", "record"],
+            &["ramped-sine", "record", "multisine"],
             "motion sources",
         )?;
         within(

@@ -124,7 +124,7 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
     ),
     (
         "motion.kind",
-        "ramped-sine (paper Fig. 7) | record (PEER NGA .AT2/.VT2)",
+        "ramped-sine (paper Fig. 7) | record (PEER NGA .AT2/.VT2) | multisine (broadband, for f_0)",
     ),
     (
         "motion.peak_accel_g_prototype",
@@ -133,6 +133,10 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
     (
         "motion.frequency_hz_prototype",
         "frequency of the ramped sine, Hz (prototype)",
+    ),
+    (
+        "motion.band_hz_prototype",
+        "lowest and highest line of the multisine, Hz (prototype)",
     ),
     (
         "motion.ramp_up_s_prototype",

@@ -1,5 +1,6 @@
 //! Base motions (SPEC §4): the paper's ramped sinusoid, the small-amplitude resonance
-//! input, and recorded earthquakes in the PEER NGA format, as base acceleration and
+//! input, recorded earthquakes in the PEER NGA format, and a broadband multisine for
+//! transfer-function measurements, as base acceleration and
 //! velocity histories in model units.
 //!
 //! Centrifuge scaling (SPEC §1, paper Table 2), model/prototype with factor N (g-level):
@@ -9,6 +10,7 @@
 
 pub mod integrate;
 pub mod metrics;
+pub mod multisine;
 pub mod peer_at2;
 pub mod ramped_sine;
 pub mod record;
@@ -16,6 +18,7 @@ pub mod record;
 use std::path::PathBuf;
 
 pub use metrics::MotionMetrics;
+pub use multisine::Multisine;
 pub use peer_at2::{parse_peer, parse_peer_bytes, read_peer, PeerKind, PeerRecord};
 pub use ramped_sine::RampedSine;
 pub use record::GroundMotion;
@@ -106,6 +109,8 @@ pub enum MotionSource {
     RampedSine(RampedSine),
     /// A recorded earthquake.
     Record(GroundMotion),
+    /// A broadband multisine (transfer-function measurements).
+    Multisine(Multisine),
 }
 
 impl MotionSource {
@@ -113,6 +118,7 @@ impl MotionSource {
         match self {
             Self::RampedSine(s) => s.accel_m_s2(t_s),
             Self::Record(r) => r.accel_m_s2(t_s),
+            Self::Multisine(m) => m.accel_m_s2(t_s),
         }
     }
 
@@ -120,6 +126,7 @@ impl MotionSource {
         match self {
             Self::RampedSine(s) => s.velocity_m_s(t_s),
             Self::Record(r) => r.velocity_m_s(t_s),
+            Self::Multisine(m) => m.velocity_m_s(t_s),
         }
     }
 
@@ -127,6 +134,7 @@ impl MotionSource {
         match self {
             Self::RampedSine(s) => s.duration_s(),
             Self::Record(r) => r.duration_s(),
+            Self::Multisine(m) => m.duration_s(),
         }
     }
 }

@@ -18,6 +18,15 @@ fn motion_text(cfg: &Config) -> String {
     let m = &cfg.motion;
     match m.kind.as_str() {
         "record" => format!("record {} × {}", m.record, m.scale),
+        "multisine" => format!(
+            "multisine {} g peak, {}–{} Hz (ramps {} / {} s, hold {} s)",
+            m.peak_accel_g_prototype,
+            m.band_hz_prototype[0],
+            m.band_hz_prototype[1],
+            m.ramp_up_s_prototype,
+            m.ramp_down_s_prototype,
+            m.hold_s_prototype,
+        ),
         _ => format!(
             "ramped sine {} g, {} Hz (ramp up {} s, hold {} s, ramp down {} s){}",
             m.peak_accel_g_prototype,
