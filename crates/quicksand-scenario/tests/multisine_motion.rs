@@ -23,7 +23,7 @@ fn peak_and_rest_at_both_ends() {
         .map(|i| m.accel_m_s2(i as f64 * t / 200_000.0).abs())
         .fold(0.0, f64::max);
     assert!(
-        top >= 0.05 * G * (1.0 - 1e-12) && top <= 0.05 * G * 1.013,
+        (0.05 * G * (1.0 - 1e-12)..=0.05 * G * 1.013).contains(&top),
         "{top}"
     );
     assert_eq!(m.velocity_m_s(0.0), 0.0);

@@ -279,7 +279,7 @@ pub fn estimate(
             .zip(&covered)
             .filter(|(_, &c)| c)
             .map(|(f, _)| *f);
-        c.next().map(|lo| [lo, c.last().unwrap_or(lo)])
+        c.next().map(|lo| [lo, c.next_back().unwrap_or(lo)])
     };
     let results: Vec<ProbeResonance> = probes
         .iter()
