@@ -115,9 +115,11 @@ pub fn paper(s: f64) -> Config {
             d_max_m: 0.0072,
             density_kg_m3: 2650.0,
         },
+        // K_n = K_s calibrated to the paper's G_0 ≈ 70 MPa (§4.1) from the transfer
+        // function of `demo-resonance` (README, "Small-strain stiffness"): 7·10⁶ N/m.
         contact: Contact {
-            kn_n_m: 1e6,
-            ks_n_m: 1e6,
+            kn_n_m: 7e6,
+            ks_n_m: 7e6,
             damping_normal: 0.1,
             damping_shear: 0.1,
             friction: 0.5,

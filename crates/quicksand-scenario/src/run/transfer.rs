@@ -16,9 +16,10 @@
 //! its maximum carry no input: the ratio there is noise over noise and is not searched.
 //! f_0 is the lowest local maximum of the ratio that reaches half the ratio's maximum and
 //! whose half-power points (ratio below peak/√2) both lie in the covered band, reached
-//! without passing a higher value (so a wiggle on the flank of the peak is skipped), refined by
-//! a parabola through the three grid points around it; a probe with no such peak is *not
-//! resolved* (a narrow-band input such as a 3 Hz sine, or f_0 outside the input's band).
+//! without passing a higher value (so a wiggle on the flank of the peak is skipped),
+//! refined by a parabola through the three grid points around it; a probe with no such
+//! peak is *not resolved* (a narrow-band input such as a 3 Hz sine, or f_0 outside the
+//! input's band).
 //!
 //! The deposit's f_0 is the mean over the resolved probes in its upper half (z ≤ H/2;
 //! all resolved probes when none is there): with damping the peak of
@@ -33,7 +34,7 @@ use serde::Serialize;
 use crate::output::series::{names, Series};
 
 /// Konno–Ohmachi bandwidth coefficient b (their paper uses 20; 40 is the narrower common
-/// choice, and keeps the window's half width at half weight at 5.8 % of f).
+/// choice, and keeps the window's half width at half weight at 5.9 % of f).
 pub const KO_BANDWIDTH: f64 = 40.0;
 /// Fraction of the smoothed base amplitude's maximum below which a frequency counts as
 /// carrying no input.
