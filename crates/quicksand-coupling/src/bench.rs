@@ -125,13 +125,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         CouplingParams::default(),
     )?;
     let split = timed_steps(&mut sys, inp.steps)?;
-    let (lbm, sc, map, me, dem) = (
-        split.lbm,
-        split.shan_chen,
-        split.mapping,
-        split.momentum_exchange,
-        split.dem,
-    );
+    let (lbm, map, me, dem) = (split.lbm, split.mapping, split.momentum_exchange, split.dem);
     let mut r = Report::new("bench-coupled");
     split.report(&mut r, grid.n());
     r.metric("grains", grains as u64)
@@ -156,7 +150,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         let shaking_model_s = units.time_prototype_to_model_s(25.0);
         let lbm_steps = (shaking_model_s / units.dt_s()).ceil();
         let scale = PAPER_GRAINS / grains as f64;
-        let projected_ms = lbm + (sc + map + me + dem) * scale;
+        let projected_ms = lbm + (map + me + dem) * scale;
         r.metric("lbm_steps", lbm_steps)
             .metric("projected_ms_per_step", projected_ms)
             .metric("projected_hours", projected_ms * lbm_steps / 3.6e6);
@@ -168,7 +162,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
                 "ms_per_step = lbm + (grain stages) x 3100/grains; hours = that x lbm_steps",
             );
     }
-    r.why("coupling_fraction = (shan_chen + mapping + momentum_exchange + dem) / lbm, target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)");
+    r.why("coupling_fraction = (mapping + momentum_exchange + dem) / lbm, momentum_exchange including the Shan-Chen solid force, target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)");
     Ok(r)
 }
 
@@ -177,7 +171,6 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
 pub struct Split {
     pub ms_per_step: f64,
     pub lbm: f64,
-    pub shan_chen: f64,
     pub mapping: f64,
     pub momentum_exchange: f64,
     pub dem: f64,
@@ -185,14 +178,14 @@ pub struct Split {
 
 impl Split {
     fn coupling_fraction(&self) -> f64 {
-        (self.shan_chen + self.mapping + self.momentum_exchange + self.dem) / self.lbm
+        (self.mapping + self.momentum_exchange + self.dem) / self.lbm
     }
 
     fn report(&self, r: &mut Report, nodes: usize) {
         r.metric("ms_per_step", self.ms_per_step)
             .metric(
                 "split",
-                serde_json::json!({"lbm": self.lbm, "shan_chen": self.shan_chen,
+                serde_json::json!({"lbm": self.lbm,
                     "mapping": self.mapping, "momentum_exchange": self.momentum_exchange,
                     "dem": self.dem, "unit": "ms per LBM step"}),
             )
@@ -250,14 +243,13 @@ pub fn timed_steps<L: Lattice, T: Real>(
     Ok(Split {
         ms_per_step: 1e3 * wall_s / steps as f64,
         lbm: per(t1.lbm, t0.lbm),
-        shan_chen: per(t1.shan_chen, t0.shan_chen),
         mapping: per(t1.mapping, t0.mapping),
         momentum_exchange: per(t1.momentum_exchange, t0.momentum_exchange),
         dem: per(t1.dem, t0.dem),
     })
 }
 
-/// FNV-1a over the bits of every population and every grain position and velocity: equal
+/// FNV-1a over the bits of every fluid node's populations and every grain position and velocity: equal
 /// digests mean (up to a collision) identical results.
 fn digest<L: Lattice, T: Real>(sys: &CoupledSystem<L, T>) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -397,6 +389,6 @@ fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
             "grains_source",
             "450 grains pluviated and settled (kinetic energy ratio 1e-4), then at rest",
         );
-    r.why("the demo scenario's packed bed: coupling_fraction = (shan_chen + mapping + momentum_exchange + dem) / lbm, target <= 0.5 (SPEC §7); digest: FNV-1a of the final populations and grain states, equal across builds that give identical results");
+    r.why("the demo scenario's packed bed: coupling_fraction = (mapping + momentum_exchange + dem) / lbm, momentum_exchange including the Shan-Chen solid force, target <= 0.5 (SPEC §7); digest: FNV-1a of the final populations and grain states, equal across builds that give identical results");
     Ok(r)
 }

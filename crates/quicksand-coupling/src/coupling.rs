@@ -302,8 +302,7 @@ impl FluidGrainCoupling {
         let mut times = self.times;
         timed(&mut times.mapping, || self.map_grains(fluid, grains));
         timed(&mut times.lbm, || fluid.prepare());
-        // The Shan–Chen force on the solids is summed in the same pass (its time is in
-        // momentum_exchange).
+        // The Shan–Chen force on the solids is summed in the same pass.
         timed(&mut times.momentum_exchange, || self.exchange(fluid));
         self.times = times;
         for p in 0..self.len() {
@@ -391,7 +390,6 @@ impl FluidGrainCoupling {
             grid: fluid.grid(),
             f: fluid.populations(),
             owner: fluid.owner(),
-            flags: fluid.node_flags(),
             links: fluid.node_links(),
             near_rho: fluid.near_density(),
             bodies: fluid.bodies(),

@@ -16,10 +16,8 @@ use rayon::prelude::*;
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::{Grid, Lattice, Real};
 
-use crate::momentum_exchange::{cross, lever, link_terms, Exchange, MomentumRule};
-
-/// Flag of a fluid node with a solid neighbour (`Fluid::node_flags`).
-const NEAR: u8 = 1;
+use crate::momentum_exchange::{cross, lever, link_midpoint, link_terms, Exchange, MomentumRule};
+use crate::shan_chen_solid;
 
 /// What one grain receives from the links of one plane.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -59,7 +57,7 @@ pub(crate) struct LinkInput<'a, T> {
     pub grid: Grid,
     pub f: &'a [T],
     pub owner: &'a [u32],
-    pub flags: &'a [u8],
+    /// `Fluid::node_links`: set only at fluid nodes next to a solid.
     pub links: &'a [u32],
     pub near_rho: &'a [f64],
     pub bodies: &'a [BodyMotion],
@@ -108,7 +106,7 @@ fn plane<L: Lattice, T: Real>(
         for x in 0..g.nx {
             let id = base + x;
             let mut m = inp.links[id];
-            if m == 0 || inp.flags[id] != NEAR {
+            if m == 0 {
                 continue;
             }
             let rho = inp.near_rho[id];
@@ -131,9 +129,7 @@ fn plane<L: Lattice, T: Real>(
                 }
                 let acc = &mut accs[slot[p] as usize].1;
                 let body = &inp.bodies[b as usize];
-                let xb = [x, y, z].map(|c| c as f64);
-                let xb = [0, 1, 2].map(|c| xb[c] + 0.5 * e[c] as f64);
-                let r = lever(xb, body.center, dims);
+                let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
                 let fi = inp.f[i * n + id].to_f64();
                 let (dp, dr) = link_terms::<L>(body, r, rho, fi, i, inp.rule, inp.rho_ref);
                 let t = cross(r, dp);
@@ -144,8 +140,7 @@ fn plane<L: Lattice, T: Real>(
                 acc.drag[0] += dr[0];
                 acc.drag[1] += dr[1];
                 if let (Some((psi, g_sc)), Some(px)) = (inp.psi, psi_x) {
-                    let ms = g_sc * px * L::W[i] * psi[s];
-                    let fl = [0, 1, 2].map(|c| ms * e[c] as f64);
+                    let fl = shan_chen_solid::link_force::<L>(g_sc, px, psi[s], i);
                     let t = cross(r, fl);
                     for c in 0..3 {
                         acc.sc_force[c] += fl[c];

@@ -77,9 +77,15 @@ impl BoundaryNode {
     /// Midpoint x + e_i/2 of link `i`.
     #[inline]
     pub fn midpoint<L: Lattice>(self, i: usize) -> [f64; 3] {
-        let e = L::E[i];
-        [0, 1, 2].map(|a| self.pos[a] as f64 + 0.5 * e[a] as f64)
+        link_midpoint::<L>(self.pos.map(|c| c as usize), i)
     }
+}
+
+/// Midpoint x + e_i/2 of the link from node `pos` (coordinates) along direction i.
+#[inline]
+pub fn link_midpoint<L: Lattice>(pos: [usize; 3], i: usize) -> [f64; 3] {
+    let e = L::E[i];
+    [0, 1, 2].map(|a| pos[a] as f64 + 0.5 * e[a] as f64)
 }
 
 /// Largest |e_i| of a velocity set.

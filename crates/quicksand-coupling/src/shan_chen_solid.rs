@@ -44,8 +44,7 @@ pub fn force_torque<L: Lattice>(
             } else {
                 grid.neighbor(x, y, z, e)
             };
-            let m = g * psi_x * L::W[i] * psi[s];
-            let fl = [0, 1, 2].map(|a| m * e[a] as f64);
+            let fl = link_force::<L>(g, psi_x, psi[s], i);
             let t = cross(lever(b.midpoint::<L>(i), body.center, dims), fl);
             for a in 0..3 {
                 force[a] += fl[a];
@@ -54,4 +53,13 @@ pub fn force_torque<L: Lattice>(
         }
     }
     (force, torque)
+}
+
+/// The Shan–Chen pair force the grain receives from link i: G ψ_x w_i ψ_s e_i, with ψ_x
+/// the fluid node's ψ (less the reference) and ψ_s the solid node's.
+#[inline]
+pub(crate) fn link_force<L: Lattice>(g: f64, psi_x: f64, psi_s: f64, i: usize) -> [f64; 3] {
+    let m = g * psi_x * L::W[i] * psi_s;
+    let e = L::E[i];
+    [0, 1, 2].map(|a| m * e[a] as f64)
 }

@@ -7,11 +7,10 @@ use std::time::Instant;
 pub struct StageTimes {
     /// Fused stream/collide with bounce-back (the fluid kernel, ψ pass included).
     pub lbm: f64,
-    /// Shan–Chen force between fluid and solid nodes, counted on the grains.
-    pub shan_chen: f64,
     /// Ownership map, covered and uncovered nodes.
     pub mapping: f64,
-    /// Momentum-exchange force and torque on every grain.
+    /// Momentum-exchange force and torque and the Shan–Chen solid force on every grain
+    /// (one pass, `link_pass`).
     pub momentum_exchange: f64,
     /// DEM sub-steps (and the unit conversions around them).
     pub dem: f64,
@@ -20,12 +19,12 @@ pub struct StageTimes {
 impl StageTimes {
     /// Coupling plus DEM time over fluid time.
     pub fn coupling_fraction(&self) -> f64 {
-        (self.shan_chen + self.mapping + self.momentum_exchange + self.dem) / self.lbm
+        (self.mapping + self.momentum_exchange + self.dem) / self.lbm
     }
 
     /// Sum of all stages, s.
     pub fn total(&self) -> f64 {
-        self.lbm + self.shan_chen + self.mapping + self.momentum_exchange + self.dem
+        self.lbm + self.mapping + self.momentum_exchange + self.dem
     }
 }
 

@@ -431,7 +431,6 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         bounce_back::stage::<L, T>(
             &self.grid,
             &mut self.f,
-            &self.flags,
             &self.links,
             &self.row_flagged,
             &self.owner,

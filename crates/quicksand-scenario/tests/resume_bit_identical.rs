@@ -12,7 +12,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
-use common::{assert_same_outputs, flip_a_bit, rows, tiny, tmp_dir, TINY_STEPS};
+use common::{
+    assert_same_outputs, flip_a_bit, rows, tiny, tiny_stopped_after, tmp_dir, TINY_STEPS,
+};
 use quicksand_scenario::checkpoint::{checkpoint_path, list_checkpoints};
 use quicksand_scenario::run::{self, Control, RunError};
 
@@ -82,15 +84,7 @@ fn stopped_by_the_flag_and_resumed_equals_uninterrupted() {
 #[test]
 fn output_written_after_the_checkpoint_is_cut_on_resume() {
     let dir = tmp_dir("crash");
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(11),
-        },
-    );
+    let r = tiny_stopped_after(&dir, 11);
     assert_eq!(stopped_at(r).0, 11);
     // As if the process had died after step 11, before its checkpoint: the newest is then
     // step 6's (3 rows), and the series hold 5 rows.
@@ -115,15 +109,7 @@ fn output_written_after_the_checkpoint_is_cut_on_resume() {
 #[test]
 fn a_corrupted_newest_checkpoint_falls_back_to_the_older_one() {
     let dir = tmp_dir("corrupt");
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(13),
-        },
-    );
+    let r = tiny_stopped_after(&dir, 13);
     let (_, newest) = stopped_at(r);
     assert_eq!(steps_on_disk(&dir), [6, 12, 13]);
     flip_a_bit(&newest);

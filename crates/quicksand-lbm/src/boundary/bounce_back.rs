@@ -14,7 +14,7 @@ use super::BodyMotion;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{SyncPtr, NEAR};
+use crate::stream_collide::SyncPtr;
 
 /// Start of the source row of each direction for row (y, z): `src_row[i]` is the SoA index
 /// of population i at node (0, y − e_iy, z − e_iz).
@@ -53,7 +53,6 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 pub(crate) fn stage<L: Lattice, T: Real>(
     grid: &Grid,
     f: &mut [T],
-    flags: &[u8],
     links: &[u32],
     row_flagged: &[bool],
     owner: &[u32],
@@ -75,8 +74,9 @@ pub(crate) fn stage<L: Lattice, T: Real>(
             let base = grid.idx(0, y, z);
             for x in 0..grid.nx {
                 let id = base + x;
+                // Links are set only at fluid nodes next to a solid.
                 let mut m = links[id];
-                if m == 0 || flags[id] != NEAR {
+                if m == 0 {
                     continue;
                 }
                 // SAFETY: a slot of fluid node `id`, which this pass never writes.
@@ -85,11 +85,7 @@ pub(crate) fn stage<L: Lattice, T: Real>(
                 let rho = if rho_known {
                     unsafe { rho_out.0.add(id).read() }
                 } else {
-                    let mut fx = [0.0f64; Q_MAX];
-                    for (k, v) in fx.iter_mut().enumerate().take(L::Q) {
-                        *v = column(k);
-                    }
-                    let rho: f64 = fx[..L::Q].iter().sum();
+                    let rho: f64 = (0..L::Q).map(column).sum();
                     unsafe { rho_out.write(id, rho) };
                     rho
                 };

@@ -87,19 +87,36 @@ pub enum MotionError {
     },
 }
 
-/// Checks a record scale factor: finite and > 0.
-pub fn check_scale(scale: f64) -> Result<(), MotionError> {
-    if scale.is_finite() && scale > 0.0 {
+/// `Ok` when `v` is finite and `ok`, else the [`MotionError::Parameter`] naming `name`,
+/// its value, the allowed `range` and `why` (the motions' parameter checks).
+pub(crate) fn check_param(
+    name: &'static str,
+    v: f64,
+    ok: bool,
+    range: &'static str,
+    why: &'static str,
+) -> Result<(), MotionError> {
+    if v.is_finite() && ok {
         Ok(())
     } else {
         Err(MotionError::Parameter {
-            name: "scale",
-            value: scale,
-            range: "(0, ∞), finite",
-            why: "the factor multiplies the record's amplitude; \
-                  a sign flip or zero is not a scaling",
+            name,
+            value: v,
+            range,
+            why,
         })
     }
+}
+
+/// Checks a record scale factor: finite and > 0.
+pub fn check_scale(scale: f64) -> Result<(), MotionError> {
+    check_param(
+        "scale",
+        scale,
+        scale > 0.0,
+        "(0, ∞), finite",
+        "the factor multiplies the record's amplitude; a sign flip or zero is not a scaling",
+    )
 }
 
 /// Where a base motion comes from (prototype units).

@@ -54,18 +54,7 @@ impl Multisine {
         hold_s: f64,
         ramp_down_s: f64,
     ) -> Result<Self, MotionError> {
-        let check = |name: &'static str, v: f64, ok: bool, range: &'static str, why| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(MotionError::Parameter {
-                    name,
-                    value: v,
-                    range,
-                    why,
-                })
-            }
-        };
+        let check = super::check_param;
         check(
             "peak_accel_g",
             peak_accel_g,

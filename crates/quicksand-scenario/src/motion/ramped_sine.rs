@@ -76,18 +76,7 @@ impl RampedSine {
 
     /// Checks every parameter once; the error names it, its value and the allowed range.
     pub fn validate(&self) -> Result<(), MotionError> {
-        let check = |name: &'static str, v: f64, ok: bool, range: &'static str, why| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(MotionError::Parameter {
-                    name,
-                    value: v,
-                    range,
-                    why,
-                })
-            }
-        };
+        let check = super::check_param;
         let p = self;
         check(
             "peak_accel_g",

@@ -30,8 +30,8 @@ const CLOUD_FRACTION: f64 = 0.3;
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct StageSplitMs {
     pub lbm: f64,
-    pub shan_chen: f64,
     pub mapping: f64,
+    /// Including the Shan–Chen solid force (one pass over the links).
     pub momentum_exchange: f64,
     pub dem: f64,
 }
@@ -155,13 +155,12 @@ fn measure_with<L: Lattice, T: Real>(cfg: &Config, steps: usize) -> Result<Measu
     let t = quicksand_coupling::bench::timed_steps(&mut sys, steps)?;
     let split = StageSplitMs {
         lbm: t.lbm,
-        shan_chen: t.shan_chen,
         mapping: t.mapping,
         momentum_exchange: t.momentum_exchange,
         dem: t.dem,
     };
     let measured = t.ms_per_step;
-    let grain_stages = split.shan_chen + split.mapping + split.momentum_exchange + split.dem;
+    let grain_stages = split.mapping + split.momentum_exchange + split.dem;
     let scale = cfg.grains.count as f64 / placed as f64;
     let ms_per_step = measured + grain_stages * (scale - 1.0);
     let eq = cfg.run.equilibration_steps as u64;

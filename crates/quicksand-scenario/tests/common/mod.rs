@@ -38,20 +38,25 @@ pub const TINY_STEPS: u64 = 19;
 /// checkpoint and sample rows written).
 pub fn stopped_after_3_steps(name: &str) -> PathBuf {
     let dir = tmp_dir(name);
-    let r = run::run_with_control(
-        &tiny(),
-        &dir,
-        &mut |_| {},
-        &Control {
-            stop: None,
-            stop_after_steps: Some(3),
-        },
-    );
+    let r = tiny_stopped_after(&dir, 3);
     assert!(
         matches!(r, Err(RunError::Interrupted { step: 3, .. })),
         "{r:?}"
     );
     dir
+}
+
+/// A [`tiny`] run into `dir`, asked to stop after `steps` shaking steps.
+pub fn tiny_stopped_after(dir: &Path, steps: u64) -> Result<run::ScenarioSummary, RunError> {
+    run::run_with_control(
+        &tiny(),
+        dir,
+        &mut |_| {},
+        &Control {
+            stop: None,
+            stop_after_steps: Some(steps),
+        },
+    )
 }
 
 /// A fresh directory under the system's temporary folder.
