@@ -1,7 +1,8 @@
 //! The fluid solver: state (populations, solid map, body motions), parameters and
 //! scratch kept apart; one `step` runs ψ pass → fused stream/collide → pressure face.
 
-use crate::boundary::{bounce_back, pressure, BodyMotion, FLUID};
+use crate::boundary::bounce_back::{self, Staging};
+use crate::boundary::{pressure, BodyMotion, FLUID};
 use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq;
 use crate::error::LbmError;
@@ -10,7 +11,7 @@ use crate::grid::Grid;
 use crate::lattice::{Lattice, CS2, Q_MAX};
 use crate::multiphase::eos::Potential;
 use crate::real::Real;
-use crate::stream_collide::{self, Moments, StepInput};
+use crate::stream_collide::{self, Moments, Pops, StepInput};
 
 mod checkpoint;
 
@@ -421,29 +422,52 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// changed after this call would not be seen by ψ: call it after them.
     pub fn prepare(&mut self) {
         self.refresh_flags();
-        self.stage_bounce_back(false);
-        self.psi_pass();
+        self.stage_and_psi();
         self.prepared = true;
     }
 
-    /// `rho_known`: only the motions changed since the last staging.
-    fn stage_bounce_back(&mut self, rho_known: bool) {
-        bounce_back::stage::<L, T>(
-            &self.grid,
-            &mut self.f,
-            &self.links,
-            &self.row_flagged,
-            &self.owner,
-            &self.bodies,
-            &mut self.near_rho,
-            rho_known,
-        );
+    /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
+    /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
+    fn stage_and_psi(&mut self) {
+        let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, false);
+        if self.params.shan_chen.is_none() {
+            bounce_back::stage::<L, T>(
+                &self.grid,
+                &mut self.f,
+                &self.row_flagged,
+                &self.owner,
+                &staging,
+            );
+        } else {
+            Self::psi_pass(
+                self.grid,
+                &self.params,
+                Pops::new(&mut self.f),
+                &self.owner,
+                &self.flags,
+                &self.row_flagged,
+                self.rates,
+                &mut self.psi,
+                &staging,
+            );
+        }
         self.restage = false;
     }
 
-    fn psi_pass(&mut self) {
-        let sc = self.params.shan_chen;
-        let accel = self.params.accel;
+    #[allow(clippy::too_many_arguments)]
+    fn psi_pass(
+        grid: Grid,
+        params: &FluidParams,
+        src: Pops<'_, T>,
+        owner: &[u32],
+        flags: &[u8],
+        row_flagged: &[bool],
+        rates: Rates,
+        psi: &mut [f64],
+        staging: &Staging<'_>,
+    ) {
+        let sc = params.shan_chen;
+        let accel = params.accel;
         let g = sc.map(|s| s.g).unwrap_or(0.0);
         if let Some(s) = sc {
             let pot = s.potential;
@@ -453,24 +477,20 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 pot.psi(s.rho_wall, g)
             };
             let inp = StepInput {
-                grid: self.grid,
-                src: &self.f,
-                owner: &self.owner,
-                flags: &self.flags,
-                row_flagged: &self.row_flagged,
-                rates: self.rates,
+                grid,
+                src,
+                owner,
+                flags,
+                row_flagged,
+                rates,
                 psi: &[],
                 g,
                 accel,
             };
-            stream_collide::psi_pass::<L, T, _>(&inp, &mut self.psi, |r| pot.psi(r, g), psi_wall);
+            let psi_of = |r| pot.psi(r, g);
+            stream_collide::psi_pass::<L, T, _>(&inp, psi, psi_of, psi_wall, Some(staging));
             if s.rho_wall < 0.0 {
-                stream_collide::psi_virtual_walls::<L>(
-                    &self.grid,
-                    &self.flags,
-                    &mut self.psi,
-                    psi_wall,
-                );
+                stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall);
             }
         }
     }
@@ -478,11 +498,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     fn advance(&mut self, with_moments: bool) {
         if !std::mem::take(&mut self.prepared) {
             self.refresh_flags();
-            self.stage_bounce_back(false);
-            self.psi_pass();
-        } else if self.restage {
-            self.stage_bounce_back(true);
+            self.stage_and_psi();
         }
+        // A body's motion changed since the staging: the step restages row by row.
+        let restage = std::mem::take(&mut self.restage);
         let sc = self.params.shan_chen;
         let accel = self.params.accel;
         let code = if sc.is_none() && accel == [0.0; 3] {
@@ -491,9 +510,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             self.params.forcing.code()
         };
         let g = sc.map(|s| s.g).unwrap_or(0.0);
+        let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, true);
+        let staging = restage.then_some(&staging);
         let inp = StepInput {
             grid: self.grid,
-            src: &self.f,
+            src: Pops::new(&mut self.f),
             owner: &self.owner,
             flags: &self.flags,
             row_flagged: &self.row_flagged,
@@ -511,24 +532,24 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         let dst = &mut self.f_next;
         match (code, sc.is_some()) {
             (forcing::NONE, _) => {
-                stream_collide::step::<L, T, { forcing::NONE }, false>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::NONE }, false>(&inp, dst, m, staging)
             }
             (forcing::GUO, false) => {
-                stream_collide::step::<L, T, { forcing::GUO }, false>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::GUO }, false>(&inp, dst, m, staging)
             }
             (forcing::GUO, true) => {
-                stream_collide::step::<L, T, { forcing::GUO }, true>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::GUO }, true>(&inp, dst, m, staging)
             }
             (forcing::SHIFT, false) => {
-                stream_collide::step::<L, T, { forcing::SHIFT }, false>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::SHIFT }, false>(&inp, dst, m, staging)
             }
             (forcing::SHIFT, true) => {
-                stream_collide::step::<L, T, { forcing::SHIFT }, true>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::SHIFT }, true>(&inp, dst, m, staging)
             }
             (forcing::EDM, false) => {
-                stream_collide::step::<L, T, { forcing::EDM }, false>(&inp, dst, m)
+                stream_collide::step::<L, T, { forcing::EDM }, false>(&inp, dst, m, staging)
             }
-            (_, _) => stream_collide::step::<L, T, { forcing::EDM }, true>(&inp, dst, m),
+            (_, _) => stream_collide::step::<L, T, { forcing::EDM }, true>(&inp, dst, m, staging),
         }
         if let Some(rho_b) = self.params.top_density {
             pressure::apply_top::<L, T>(&self.grid, &mut self.f_next, &self.owner, rho_b);

@@ -13,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::source_rows;
+use crate::boundary::bounce_back::{source_rows, stage_row, Staging};
 use crate::boundary::FLUID;
 use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
@@ -47,10 +47,73 @@ impl<T> SyncPtr<T> {
     }
 }
 
+/// The source populations of a pass, as a raw view: each task reads the slots its own
+/// nodes pull and, when the pass stages the bounce-back as it goes
+/// ([`crate::boundary::bounce_back::stage_row`]), writes the solid slots its own links
+/// fill. Slot (i, s) is pulled by node s + e_i alone, so no slot a task reads is written
+/// by another; no shared slice of the whole grid exists during the pass.
+#[derive(Clone, Copy)]
+pub(crate) struct Pops<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _life: std::marker::PhantomData<&'a mut [T]>,
+}
+unsafe impl<T: Send> Send for Pops<'_, T> {}
+unsafe impl<T: Send + Sync> Sync for Pops<'_, T> {}
+
+impl<'a, T: Copy> Pops<'a, T> {
+    pub(crate) fn new(f: &'a mut [T]) -> Self {
+        Self {
+            ptr: f.as_mut_ptr(),
+            len: f.len(),
+            _life: std::marker::PhantomData,
+        }
+    }
+
+    /// Slots `start..start + len`.
+    ///
+    /// # Safety
+    /// No task writes these slots while the slice lives.
+    #[inline(always)]
+    pub(crate) unsafe fn slice(self, start: usize, len: usize) -> &'a [T] {
+        assert!(start + len <= self.len);
+        // SAFETY: in bounds (checked); not written concurrently, by the caller.
+        unsafe { std::slice::from_raw_parts(self.ptr.add(start), len) }
+    }
+
+    pub(crate) fn ptr(self) -> *const T {
+        self.ptr
+    }
+
+    /// Slot `i`.
+    ///
+    /// # Safety
+    /// No task writes slot `i` concurrently.
+    #[inline(always)]
+    pub(crate) unsafe fn get(self, i: usize) -> T {
+        assert!(i < self.len);
+        // SAFETY: in bounds (checked); by the caller.
+        unsafe { self.ptr.add(i).read() }
+    }
+
+    /// Writes slot `i`.
+    ///
+    /// # Safety
+    /// No other task reads or writes slot `i` concurrently.
+    #[inline(always)]
+    pub(crate) unsafe fn write(self, i: usize, v: T) {
+        assert!(i < self.len);
+        // SAFETY: in bounds (checked); by the caller.
+        unsafe { self.ptr.add(i).write(v) }
+    }
+}
+
 /// Everything one step reads (parameters and geometry, immutable during the step).
 pub(crate) struct StepInput<'a, T> {
     pub grid: Grid,
-    pub src: &'a [T],
+    /// The source populations (read through [`Pops`]: a pass may stage the bounce-back
+    /// into their solid slots as it goes).
+    pub src: Pops<'a, T>,
     pub owner: &'a [u32],
     /// Per node: [`PLAIN`], [`NEAR`] (fluid with a solid source) or [`SOLID`].
     pub flags: &'a [u8],
@@ -162,6 +225,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
     dst: &mut [T],
     moments: Option<&Moments<'_>>,
+    staging: Option<&Staging<'_>>,
 ) {
     let grid = inp.grid;
     assert_eq!(dst.len(), L::Q * grid.n());
@@ -170,6 +234,13 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     let simd = avx512::available();
     (0..grid.nz).into_par_iter().for_each(|z| {
         for y in 0..grid.ny {
+            if let Some(st) = staging {
+                if inp.row_flagged[grid.row(y, z)] {
+                    // SAFETY: the row's own links; the slots they write are pulled by
+                    // the row's own nodes alone, next.
+                    unsafe { stage_row::<L, T>(&grid, inp.src, inp.owner, st, y, z) };
+                }
+            }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
         }
@@ -218,8 +289,9 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
         }
         let flags = &inp.flags[base + x0..base + x0 + W];
-        // Bounce-back is staged in the solid slots (`bounce_back::stage`): only solid
-        // lanes need care.
+        // Bounce-back is staged in the solid slots (`bounce_back::stage_row`): solid
+        // lanes are only left out of the stores (a solid node's populations are not
+        // state: the staging fills the slots that are pulled, a refill the rest).
         let special = flagged && flags.contains(&SOLID);
         let mut solid = 0u8;
         if special {
@@ -227,23 +299,13 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 solid |= ((flags[l] == SOLID) as u8) << l;
             }
             if solid & mask == mask {
-                // Solid nodes keep their populations.
-                for i in 0..L::Q {
-                    let d = i * n + base + x0;
-                    for l in 0..W {
-                        if mask & (1 << l) != 0 {
-                            // SAFETY: this task owns row (y, z); d + l lies inside it.
-                            unsafe { out.write(d + l, inp.src[d + l]) };
-                        }
-                    }
-                }
                 continue;
             }
         }
+        let mask = mask & !solid;
         #[cfg(target_arch = "x86_64")]
         if simd {
-            // Straight from `src` through the registers into `dst`; solid lanes keep their
-            // populations.
+            // Straight from `src` through the registers into `dst`.
             let mut psi_at = [0usize; Q_MAX];
             if SC {
                 for i in 1..L::Q {
@@ -268,14 +330,13 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         center: base + x0,
                         g: inp.g,
                     }),
-                    solid,
                 )
             };
             if let Some(m) = moments {
                 let (mut rho_c, mut u_c) = ([0.0f64; W], [[0.0f64; W]; 3]);
                 avx512::spill(rho, u, &mut rho_c, &mut u_c);
                 for l in 0..W {
-                    if mask & !solid & (1 << l) != 0 {
+                    if mask & (1 << l) != 0 {
                         // SAFETY: node base + x0 + l of this task's row.
                         unsafe {
                             m.rho.write(base + x0 + l, rho_c[l]);
@@ -313,22 +374,13 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             }
         }
         for i in 0..L::Q {
-            load_chunk(&mut fc[i], &inp.src[src_at[i]..src_at[i] + W]);
+            // SAFETY: the slots this row pulls (`Pops`).
+            load_chunk(&mut fc[i], unsafe { inp.src.slice(src_at[i], W) });
         }
-        // Solid lanes are collided as garbage and then restored below (they keep their
-        // populations).
+        // Solid lanes are collided as garbage and not stored.
         let mut rho_c = [0.0f64; W];
         let mut u_c = [[0.0f64; W]; 3];
         collide::<L, FORCING, W>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
-        if special {
-            for l in 0..W {
-                if flags[l] == SOLID {
-                    for i in 0..L::Q {
-                        fc[i][l] = inp.src[i * n + base + x0 + l].to_f64();
-                    }
-                }
-            }
-        }
         for i in 0..L::Q {
             let d = i * n + base + x0;
             // SAFETY: this task owns row (y, z); [d, d + W) lies inside it.
@@ -336,7 +388,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         }
         if let Some(m) = moments {
             for l in 0..W {
-                if mask & (1 << l) == 0 || (special && flags[l] == SOLID) {
+                if mask & (1 << l) == 0 {
                     continue;
                 }
                 unsafe {
@@ -379,7 +431,12 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
     let n = grid.n();
     for i in 0..L::Q {
         let e = L::E[i];
-        g[i] = inp.src[i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])].to_f64();
+        // SAFETY: a slot this node pulls (`Pops`).
+        g[i] = unsafe {
+            inp.src
+                .get(i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]]))
+        }
+        .to_f64();
     }
     let mut f: Chunk<1> = [[0.0]; Q_MAX];
     for i in 0..L::Q {
@@ -414,11 +471,15 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 
 /// Computes ψ(ρ) at every fluid node from the post-streaming density, and ψ_w at solid
 /// nodes (the wall pseudo-density, which sets wettability). `psi_of` is monomorphised.
+/// With `staging`, each row near a solid first stages its bounce-back
+/// ([`stage_row`]), whose slots only that row pulls: the staging's reads and writes are
+/// the lines the row's pull is about to load.
 pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
     inp: &StepInput<'_, T>,
     psi: &mut [f64],
     psi_of: P,
     psi_wall: f64,
+    staging: Option<&Staging<'_>>,
 ) {
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
@@ -426,6 +487,12 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
         let mut rho_row = vec![0.0f64; grid.nx];
         let chunked = grid.nx >= W + 2;
         for y in 0..grid.ny {
+            if let Some(st) = staging {
+                if inp.row_flagged[grid.row(y, z)] {
+                    // SAFETY: the row's own links (see `step`).
+                    unsafe { stage_row::<L, T>(&grid, inp.src, inp.owner, st, y, z) };
+                }
+            }
             let src_row = source_rows::<L>(&grid, y, z);
             let row = grid.idx(0, y, z);
             // Densities of the row's interior by chunks of W (contiguous loads, the same
@@ -439,7 +506,8 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
                     let mut acc = [0.0f64; W];
                     for i in 0..L::Q {
                         let start = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
-                        let s = &inp.src[start..start + W];
+                        // SAFETY: the slots this row pulls (`Pops`).
+                        let s = unsafe { inp.src.slice(start, W) };
                         for l in 0..W {
                             acc[l] += s[l].to_f64();
                         }
@@ -460,7 +528,9 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
                 } else {
                     let mut s = 0.0;
                     for i in 0..L::Q {
-                        s += inp.src[src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx)].to_f64();
+                        let at = src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+                        // SAFETY: a slot this node pulls (`Pops`).
+                        s += unsafe { inp.src.get(at) }.to_f64();
                     }
                     s
                 };

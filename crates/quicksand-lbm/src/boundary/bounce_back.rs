@@ -14,7 +14,7 @@ use super::BodyMotion;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::SyncPtr;
+use crate::stream_collide::{Pops, SyncPtr};
 
 /// Start of the source row of each direction for row (y, z): `src_row[i]` is the SoA index
 /// of population i at node (0, y − e_iy, z − e_iz).
@@ -34,6 +34,38 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
     r
 }
 
+/// What staging the bounce-back needs besides the populations: the link masks
+/// (`links[x]`, bit i: source x − e_i solid; set only at fluid nodes next to a solid),
+/// the bodies' motions, and where each near node's density goes (or, with `rho_known`,
+/// comes from).
+pub(crate) struct Staging<'a> {
+    pub links: &'a [u32],
+    pub bodies: &'a [BodyMotion],
+    near_rho: SyncPtr<f64>,
+    rho_known: bool,
+    _life: std::marker::PhantomData<&'a mut [f64]>,
+}
+
+impl<'a> Staging<'a> {
+    /// `rho_known`: only the motions changed since the last staging, whose densities
+    /// `near_rho` still holds.
+    pub(crate) fn new(
+        links: &'a [u32],
+        bodies: &'a [BodyMotion],
+        near_rho: &'a mut [f64],
+        rho_known: bool,
+    ) -> Self {
+        assert_eq!(near_rho.len(), links.len());
+        Self {
+            links,
+            bodies,
+            near_rho: SyncPtr(near_rho.as_mut_ptr()),
+            rho_known,
+            _life: std::marker::PhantomData,
+        }
+    }
+}
+
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
 /// fluid node x next to a solid and each of its links i (source s = x − e_i solid, bit i
 /// of `links[x]`), writes [`bounced`] — f*_ī(x) plus the moving-wall term of the body
@@ -42,7 +74,8 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 /// exchange; with `rho_known` (a restaging after the bodies' motions changed, the
 /// populations unchanged) it is read from there instead of summed again. The
 /// stream–collide step and the ψ pass then pull every fluid node alike, with no
-/// bounce-back branch.
+/// bounce-back branch; they stage row by row themselves (their `staging` argument),
+/// this standalone pass serves a fluid without a ψ pass.
 ///
 /// Slot (i, s) is the pull source of exactly one node, s + e_i, so no two links write the
 /// same slot; the pass reads only fluid nodes and writes only solid ones, so planes run
@@ -53,61 +86,116 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 pub(crate) fn stage<L: Lattice, T: Real>(
     grid: &Grid,
     f: &mut [T],
-    links: &[u32],
     row_flagged: &[bool],
     owner: &[u32],
-    bodies: &[BodyMotion],
-    near_rho: &mut [f64],
-    rho_known: bool,
+    st: &Staging<'_>,
 ) {
-    let n = grid.n();
-    assert_eq!(f.len(), L::Q * n);
-    assert_eq!(near_rho.len(), n);
-    let ptr = SyncPtr(f.as_mut_ptr());
-    let rho_out = SyncPtr(near_rho.as_mut_ptr());
+    assert_eq!(f.len(), L::Q * grid.n());
+    assert_eq!(st.links.len(), grid.n());
+    let pops = Pops::new(f);
     (0..grid.nz).into_par_iter().for_each(|z| {
         for y in 0..grid.ny {
-            if !row_flagged[grid.row(y, z)] {
-                continue;
-            }
-            let rows = source_rows::<L>(grid, y, z);
-            let base = grid.idx(0, y, z);
-            for x in 0..grid.nx {
-                let id = base + x;
-                // Links are set only at fluid nodes next to a solid.
-                let mut m = links[id];
-                if m == 0 {
-                    continue;
-                }
-                // SAFETY: a slot of fluid node `id`, which this pass never writes.
-                let column = |k: usize| unsafe { ptr.0.add(k * n + id).read() }.to_f64();
-                // SAFETY: node `id` belongs to this task's plane.
-                let rho = if rho_known {
-                    unsafe { rho_out.0.add(id).read() }
-                } else {
-                    let rho: f64 = (0..L::Q).map(column).sum();
-                    unsafe { rho_out.write(id, rho) };
-                    rho
-                };
-                while m != 0 {
-                    let i = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
-                    let si = rows[i] + xs;
-                    let body = &bodies[owner[si - i * n] as usize];
-                    let v = bounced::<L>(grid, column(L::OPP[i]), rho, body, [x, y, z], i);
-                    // SAFETY: slot (i, s) of solid node s is written by this link alone.
-                    unsafe { ptr.write(si, T::from_f64(v)) };
-                }
+            if row_flagged[grid.row(y, z)] {
+                // SAFETY: rows write disjoint slots and read only fluid nodes.
+                unsafe { stage_row::<L, T>(grid, pops, owner, st, y, z) };
             }
         }
     });
 }
 
+/// [`stage`] for the links of row (y, z).
+///
+/// # Safety
+/// No other task reads or writes the slots the row's links fill (those its own nodes
+/// pull) or writes its nodes' populations; `near_rho` of the row is this task's.
+#[inline]
+pub(crate) unsafe fn stage_row<L: Lattice, T: Real>(
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    owner: &[u32],
+    st: &Staging<'_>,
+    y: usize,
+    z: usize,
+) {
+    let n = grid.n();
+    let rows = source_rows::<L>(grid, y, z);
+    let base = grid.idx(0, y, z);
+    if y + 1 < grid.ny {
+        prefetch_row::<L, T>(grid, pops, owner, y + 1, z);
+    }
+    for x in 0..grid.nx {
+        let id = base + x;
+        // Links are set only at fluid nodes next to a solid.
+        let mut m = st.links[id];
+        if m == 0 {
+            continue;
+        }
+        // SAFETY: a slot of fluid node `id`, which no staging writes.
+        let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
+        // SAFETY: node `id` belongs to this task's row.
+        let rho = if st.rho_known {
+            unsafe { st.near_rho.0.add(id).read() }
+        } else {
+            let rho: f64 = (0..L::Q).map(column).sum();
+            unsafe { st.near_rho.write(id, rho) };
+            rho
+        };
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
+            let si = rows[i] + xs;
+            let body = &st.bodies[owner[si - i * n] as usize];
+            let v = bounced::<L>(grid, column(L::OPP[i]), rho, body, [x, y, z], i);
+            // SAFETY: slot (i, s) of solid node s is written by this link alone and
+            // pulled by node `id` alone.
+            unsafe { pops.write(si, T::from_f64(v)) };
+        }
+    }
+}
+
+/// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's own
+/// populations (the pull of the pass reads the neighbours' rows, not these) and the
+/// owners of its links' source rows.
+#[inline(always)]
+fn prefetch_row<L: Lattice, T: Real>(
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    owner: &[u32],
+    y: usize,
+    z: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let n = grid.n();
+        let base = grid.idx(0, y, z);
+        let line = 64 / std::mem::size_of::<T>();
+        let rows = source_rows::<L>(grid, y, z);
+        for i in 0..L::Q {
+            let mut x = 0;
+            while x < grid.nx {
+                // SAFETY: a prefetch does not access memory; the addresses are in bounds.
+                unsafe {
+                    _mm_prefetch::<_MM_HINT_T0>(pops.ptr().add(i * n + base + x).cast::<i8>());
+                }
+                x += line;
+            }
+            let o = rows[i] - i * n;
+            let mut x = 0;
+            while x < grid.nx {
+                // SAFETY: as above.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(owner.as_ptr().add(o + x).cast::<i8>()) };
+                x += 16;
+            }
+        }
+    }
+}
+
 /// The population that halfway bounce-back returns into fluid node `at` along direction
 /// i, whose source node belongs to `body`: f*_ī(x) plus the moving-wall term at the link
 /// midpoint. `f_out` is f*_ī(x) and `rho` the node's density Σ f*(x).
-#[inline]
+#[inline(always)]
 pub(crate) fn bounced<L: Lattice>(
     grid: &Grid,
     f_out: f64,

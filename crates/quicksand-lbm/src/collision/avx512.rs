@@ -19,6 +19,7 @@ use super::node::Chunk;
 use super::Rates;
 use crate::forcing::{EDM, GUO, NONE, SHIFT};
 use crate::lattice::{Lattice, Q_MAX};
+use crate::stream_collide::Pops;
 
 /// Whether the vector kernels may be used (see [`crate::set_vector_kernels`]).
 pub(crate) static ENABLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
@@ -159,7 +160,7 @@ pub(crate) struct ShanChenRows<'a> {
 
 /// The fast path's whole work for a chunk of 8 nodes, in registers: pulls population i
 /// of lane l from `src[src_at[i] + l]` (bounce-back links find their values staged
-/// there), collides, keeps the populations of the `solid` lanes, and stores the lanes of
+/// there), collides, and stores the lanes of
 /// `mask` at `dst[dst_at + i n + l]` ([`store`]). Returns ρ and u of the lanes.
 ///
 /// # Safety
@@ -169,7 +170,7 @@ pub(crate) struct ShanChenRows<'a> {
 #[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx512f,avx512vl")]
 pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
-    src: &[T],
+    src: Pops<'_, T>,
     src_at: &[usize; Q_MAX],
     dst: *mut T,
     dst_at: usize,
@@ -178,11 +179,11 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
     r: &Rates,
     mask: u8,
     sc: Option<ShanChenRows<'_>>,
-    solid: u8,
 ) -> (__m512d, [__m512d; 3]) {
     let mut v = [_mm512_setzero_pd(); Q_MAX];
     for i in 0..L::Q {
-        let s = &src[src_at[i]..src_at[i] + LANES];
+        // SAFETY: the slots this chunk pulls (`Pops`), by the caller.
+        let s = unsafe { src.slice(src_at[i], LANES) };
         // SAFETY: `s` holds LANES values.
         v[i] = unsafe { load(s.as_ptr()) };
         // Software prefetch a few lines ahead: 2 × Q streams per thread are more than the
@@ -220,11 +221,6 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
     // SAFETY: AVX-512F by this function's contract.
     let out = unsafe { collide_regs::<L, FORCING>(&mut v, force, accel, r) };
     for i in 0..L::Q {
-        if solid != 0 {
-            // SAFETY: the node's own range, inside `src` (it is the destination range).
-            let own = unsafe { load(src.as_ptr().add(dst_at + i * n)) };
-            v[i] = _mm512_mask_blend_pd(solid, v[i], own);
-        }
         // SAFETY: by the caller.
         unsafe { store_vec(dst.add(dst_at + i * n), v[i], mask) };
         // And the destination for writing (prefetchw): its read-for-ownership starts

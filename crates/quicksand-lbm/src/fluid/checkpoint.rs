@@ -16,16 +16,21 @@ use crate::real::Real;
 
 const TAG: &str = "quicksand-lbm/Fluid/1";
 
-fn put_real<T: Real>(enc: &mut Encoder, v: &[T]) {
+/// The populations, those of solid nodes (`owner[node] != FLUID`) as 0: they are not
+/// state (the bounce-back staging fills the slots the fluid pulls, a refill the rest when
+/// a node uncovers), and what the last steps left there depends on the history.
+fn put_populations<T: Real>(enc: &mut Encoder, v: &[T], owner: &[u32]) {
+    let n = owner.len();
     enc.put_usize(v.len());
-    if T::BYTES == 4 {
-        // f32 → f64 → f32 is exact, so the stored bits are the f32's own.
-        for x in v {
-            enc.put_f32(x.to_f64() as f32);
-        }
-    } else {
-        for x in v {
-            enc.put_f64(x.to_f64());
+    for column in v.chunks(n) {
+        for (x, &o) in column.iter().zip(owner) {
+            let x = if o == FLUID { x.to_f64() } else { 0.0 };
+            if T::BYTES == 4 {
+                // f32 → f64 → f32 is exact, so the stored bits are the f32's own.
+                enc.put_f32(x as f32);
+            } else {
+                enc.put_f64(x);
+            }
         }
     }
 }
@@ -64,7 +69,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         enc.put_usizes(&[g.nx, g.ny, g.nz]);
         enc.put_str(&self.params_fingerprint());
         enc.put_u64(self.steps);
-        put_real(enc, &self.f);
+        put_populations(enc, &self.f, &self.owner);
         enc.put_u32s(&self.owner);
         enc.put_usize(self.bodies.len());
         for b in &self.bodies {
