@@ -16,6 +16,8 @@ use crate::momentum_exchange::MomentumRule;
 use crate::refill;
 use crate::timing::{timed, StageTimes};
 
+use std::time::Instant;
+
 /// A grain as the fluid sees it, lattice units (ω in radians per step).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GrainLu {
@@ -301,9 +303,7 @@ impl FluidGrainCoupling {
         }
         let mut times = self.times;
         timed(&mut times.mapping, || self.map_grains(fluid, grains));
-        timed(&mut times.lbm, || fluid.prepare());
-        // The Shan–Chen force on the solids is summed in the same pass.
-        timed(&mut times.momentum_exchange, || self.exchange(fluid));
+        self.exchange(fluid, &mut times);
         self.times = times;
         for p in 0..self.len() {
             let mut t = self.exchange[p];
@@ -377,31 +377,50 @@ impl FluidGrainCoupling {
         }
     }
 
-    /// Stages 2 and 4 in one pass over the boundary links ([`crate::link_pass`]): the
-    /// momentum exchange with the populations the coming bounce-back reflects and the
-    /// Shan–Chen force between the fluid and each grain's solid nodes.
-    fn exchange<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>) {
+    /// Stages 2 and 4 ([`crate::link_pass`]): the fluid's first staging of the step
+    /// ([`Fluid::prepare_with`]) sums the momentum exchange with the populations the
+    /// coming bounce-back reflects, row by row as it stages them; then one pass over the
+    /// links sums the Shan–Chen force between the fluid and each grain's solid nodes
+    /// from the ψ that staging produced. The momentum exchange's share of the fused pass
+    /// (its rows' summed time over the thread count) is booked under
+    /// `momentum_exchange`, the rest under `lbm`.
+    fn exchange<L: Lattice, T: Real>(&mut self, fluid: &mut Fluid<L, T>, times: &mut StageTimes) {
         let sc = fluid.params().shan_chen;
         let psi_ref = match (sc, self.params.reference_density) {
             (Some(sc), Some(r)) => sc.potential.psi(r, sc.g),
             _ => 0.0,
         };
-        let inp = link_pass::LinkInput {
-            grid: fluid.grid(),
-            f: fluid.populations(),
-            owner: fluid.owner(),
-            links: fluid.node_links(),
-            near_rho: fluid.near_density(),
-            bodies: fluid.bodies(),
-            psi: sc.map(|s| (fluid.psi(), s.g)),
+        let lp = link_pass::LinkParams {
             first: self.map.body(0),
             count: self.len(),
             rule: self.params.rule,
             rho_ref: self.params.reference_density.unwrap_or(0.0),
             psi_ref,
         };
+        let hook = link_pass::ExchangeHook { params: lp };
+        let t = Instant::now();
+        let planes = fluid.prepare_with(&hook);
+        let fused_s = t.elapsed().as_secs_f64();
+        let busy_s: f64 = planes.iter().map(|p| p.busy_s).sum();
+        let share_s = (busy_s / rayon::current_num_threads() as f64).min(fused_s);
+        times.lbm += fused_s - share_s;
+        times.momentum_exchange += share_s;
+        self.links.clear();
         self.links.resize(self.len(), link_pass::Acc::default());
-        link_pass::run::<L, T>(&inp, &mut self.links);
+        link_pass::reduce(&planes, &mut self.links);
+        if let Some(s) = sc {
+            timed(&mut times.momentum_exchange, || {
+                let inp = link_pass::ShanChenInput {
+                    grid: fluid.grid(),
+                    owner: fluid.owner(),
+                    links: fluid.node_links(),
+                    bodies: fluid.bodies(),
+                    psi: fluid.psi(),
+                    g: s.g,
+                };
+                link_pass::reduce(&link_pass::shan_chen::<L>(&inp, &lp), &mut self.links);
+            });
+        }
         for (p, a) in self.links.iter().enumerate() {
             let x = a.exchange();
             self.exchange[p] = GrainForce {

@@ -1,7 +1,7 @@
 //! The fluid solver: state (populations, solid map, body motions), parameters and
 //! scratch kept apart; one `step` runs ψ pass → fused stream/collide → pressure face.
 
-use crate::boundary::bounce_back::{self, Staging};
+use crate::boundary::bounce_back::{self, NoHook, RowHook, Staging};
 use crate::boundary::{pressure, BodyMotion, FLUID};
 use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq;
@@ -421,23 +421,32 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// motions it finds; ψ keeps the densities of this call). Populations or ownership
     /// changed after this call would not be seen by ψ: call it after them.
     pub fn prepare(&mut self) {
+        self.prepare_with(&NoHook);
+    }
+
+    /// [`Fluid::prepare`], running `hook` on each row near a solid right after the row is
+    /// staged (while its populations are in cache); returns the planes' results in plane
+    /// order.
+    pub fn prepare_with<H: RowHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
         self.refresh_flags();
-        self.stage_and_psi();
+        let planes = self.stage_and_psi(hook);
         self.prepared = true;
+        planes
     }
 
     /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
     /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
-    fn stage_and_psi(&mut self) {
+    fn stage_and_psi<H: RowHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
         let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, false);
-        if self.params.shan_chen.is_none() {
-            bounce_back::stage::<L, T>(
+        let planes = if self.params.shan_chen.is_none() {
+            bounce_back::stage::<L, T, H>(
                 &self.grid,
                 &mut self.f,
                 &self.row_flagged,
                 &self.owner,
                 &staging,
-            );
+                hook,
+            )
         } else {
             Self::psi_pass(
                 self.grid,
@@ -449,13 +458,15 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 self.rates,
                 &mut self.psi,
                 &staging,
-            );
-        }
+                hook,
+            )
+        };
         self.restage = false;
+        planes
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn psi_pass(
+    fn psi_pass<H: RowHook<L, T>>(
         grid: Grid,
         params: &FluidParams,
         src: Pops<'_, T>,
@@ -465,7 +476,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         rates: Rates,
         psi: &mut [f64],
         staging: &Staging<'_>,
-    ) {
+        hook: &H,
+    ) -> Vec<H::Plane> {
         let sc = params.shan_chen;
         let accel = params.accel;
         let g = sc.map(|s| s.g).unwrap_or(0.0);
@@ -488,17 +500,21 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 accel,
             };
             let psi_of = |r| pot.psi(r, g);
-            stream_collide::psi_pass::<L, T, _>(&inp, psi, psi_of, psi_wall, Some(staging));
+            let planes =
+                stream_collide::psi_pass::<L, T, _, H>(&inp, psi, psi_of, psi_wall, staging, hook);
             if s.rho_wall < 0.0 {
                 stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall);
             }
+            planes
+        } else {
+            Vec::new()
         }
     }
 
     fn advance(&mut self, with_moments: bool) {
         if !std::mem::take(&mut self.prepared) {
             self.refresh_flags();
-            self.stage_and_psi();
+            self.stage_and_psi(&NoHook);
         }
         // A body's motion changed since the staging: the step restages row by row.
         let restage = std::mem::take(&mut self.restage);

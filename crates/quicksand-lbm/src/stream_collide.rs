@@ -13,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{source_rows, stage_row, Staging};
+use crate::boundary::bounce_back::{source_rows, stage_row, stage_row_hooked, RowHook, Staging};
 use crate::boundary::FLUID;
 use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
@@ -474,70 +474,84 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 /// With `staging`, each row near a solid first stages its bounce-back
 /// ([`stage_row`]), whose slots only that row pulls: the staging's reads and writes are
 /// the lines the row's pull is about to load.
-pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: RowHook<L, T>>(
     inp: &StepInput<'_, T>,
     psi: &mut [f64],
     psi_of: P,
     psi_wall: f64,
-    staging: Option<&Staging<'_>>,
-) {
+    staging: &Staging<'_>,
+    hook: &H,
+) -> Vec<H::Plane> {
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
-    psi.par_chunks_mut(nxy).enumerate().for_each(|(z, plane)| {
-        let mut rho_row = vec![0.0f64; grid.nx];
-        let chunked = grid.nx >= W + 2;
-        for y in 0..grid.ny {
-            if let Some(st) = staging {
-                if inp.row_flagged[grid.row(y, z)] {
-                    // SAFETY: the row's own links (see `step`).
-                    unsafe { stage_row::<L, T>(&grid, inp.src, inp.owner, st, y, z) };
-                }
-            }
-            let src_row = source_rows::<L>(&grid, y, z);
-            let row = grid.idx(0, y, z);
-            // Densities of the row's interior by chunks of W (contiguous loads, the same
-            // additions in the same order as one node at a time), the ends one by one
-            // below; bounce-back links pull the values staged in the solid slots.
-            if chunked {
-                let mut next = 1;
-                while next < grid.nx - 1 {
-                    let x0 = next.min(grid.nx - 1 - W);
-                    next = x0 + W;
-                    let mut acc = [0.0f64; W];
-                    for i in 0..L::Q {
-                        let start = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
-                        // SAFETY: the slots this row pulls (`Pops`).
-                        let s = unsafe { inp.src.slice(start, W) };
-                        for l in 0..W {
-                            acc[l] += s[l].to_f64();
+    psi.par_chunks_mut(nxy)
+        .enumerate()
+        .map_init(
+            || hook.scratch(),
+            |scratch, (z, plane)| {
+                let mut out = hook.plane();
+                let mut rho_row = vec![0.0f64; grid.nx];
+                let chunked = grid.nx >= W + 2;
+                for y in 0..grid.ny {
+                    if inp.row_flagged[grid.row(y, z)] {
+                        // SAFETY: the row's own links (see `step`).
+                        unsafe {
+                            stage_row_hooked::<L, T, H>(
+                                &grid, inp.src, inp.owner, staging, hook, scratch, &mut out, y, z,
+                            )
+                        };
+                    }
+                    let src_row = source_rows::<L>(&grid, y, z);
+                    let row = grid.idx(0, y, z);
+                    // Densities of the row's interior by chunks of W (contiguous loads, the same
+                    // additions in the same order as one node at a time), the ends one by one
+                    // below; bounce-back links pull the values staged in the solid slots.
+                    if chunked {
+                        let mut next = 1;
+                        while next < grid.nx - 1 {
+                            let x0 = next.min(grid.nx - 1 - W);
+                            next = x0 + W;
+                            let mut acc = [0.0f64; W];
+                            for i in 0..L::Q {
+                                let start =
+                                    ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
+                                // SAFETY: the slots this row pulls (`Pops`).
+                                let s = unsafe { inp.src.slice(start, W) };
+                                for l in 0..W {
+                                    acc[l] += s[l].to_f64();
+                                }
+                            }
+                            rho_row[x0..x0 + W].copy_from_slice(&acc);
                         }
                     }
-                    rho_row[x0..x0 + W].copy_from_slice(&acc);
-                }
-            }
-            for x in 0..grid.nx {
-                let id = row + x;
-                let local = x + grid.nx * y;
-                let flag = inp.flags[id];
-                if flag == SOLID {
-                    plane[local] = psi_wall;
-                    continue;
-                }
-                let rho = if chunked && x > 0 && x + 1 < grid.nx {
-                    rho_row[x]
-                } else {
-                    let mut s = 0.0;
-                    for i in 0..L::Q {
-                        let at = src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
-                        // SAFETY: a slot this node pulls (`Pops`).
-                        s += unsafe { inp.src.get(at) }.to_f64();
+                    for x in 0..grid.nx {
+                        let id = row + x;
+                        let local = x + grid.nx * y;
+                        let flag = inp.flags[id];
+                        if flag == SOLID {
+                            plane[local] = psi_wall;
+                            continue;
+                        }
+                        let rho = if chunked && x > 0 && x + 1 < grid.nx {
+                            rho_row[x]
+                        } else {
+                            let mut s = 0.0;
+                            for i in 0..L::Q {
+                                let at = src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+                                // SAFETY: a slot this node pulls (`Pops`).
+                                s += unsafe { inp.src.get(at) }.to_f64();
+                            }
+                            s
+                        };
+                        plane[local] = psi_of(rho);
                     }
-                    s
-                };
-                plane[local] = psi_of(rho);
-            }
-        }
-    });
+                }
+                hook.end_plane(scratch, &mut out);
+                out
+            },
+        )
+        .collect()
 }
 
 /// Neutral wetting (virtual wall density; cf. Li, Luo & Kang 2014, Phys. Rev. E 90,

@@ -66,6 +66,115 @@ impl<'a> Staging<'a> {
     }
 }
 
+/// Work a coupling does on the links of each row while the first staging of a step
+/// ([`crate::Fluid::prepare_with`]) has them at hand: called once per row near a solid,
+/// right after the row is staged, rows of a plane in y order, planes in parallel, each
+/// plane's result returned in plane order (so sums over planes in that order do not
+/// depend on the thread count).
+pub trait RowHook<L: Lattice, T: Real>: Sync {
+    /// Per-thread scratch, reused across the planes a thread visits.
+    type Scratch: Send;
+    /// What one plane gives.
+    type Plane: Send;
+    fn scratch(&self) -> Self::Scratch;
+    fn plane(&self) -> Self::Plane;
+    fn row(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, row: &NearRow<'_, T>);
+    /// After the plane's last row.
+    fn end_plane(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane);
+}
+
+/// No work: [`crate::Fluid::prepare`].
+pub struct NoHook;
+
+impl<L: Lattice, T: Real> RowHook<L, T> for NoHook {
+    type Scratch = ();
+    type Plane = ();
+    fn scratch(&self) {}
+    fn plane(&self) {}
+    #[inline(always)]
+    fn row(&self, _: &mut (), _: &mut (), _: &NearRow<'_, T>) {}
+    fn end_plane(&self, _: &mut (), _: &mut ()) {}
+}
+
+/// A row near a solid as [`RowHook::row`] sees it, just staged: the link masks, owners
+/// and bodies, and the populations f*_k and density of the row's near nodes (the slots no
+/// task writes during the pass; other nodes' populations are not readable here).
+pub struct NearRow<'a, T> {
+    pub grid: Grid,
+    pub y: usize,
+    pub z: usize,
+    pub links: &'a [u32],
+    pub owner: &'a [u32],
+    pub bodies: &'a [BodyMotion],
+    pops: Pops<'a, T>,
+    near_rho: SyncPtr<f64>,
+}
+
+impl<T: Real> NearRow<'_, T> {
+    /// Index of node x of the row.
+    #[inline(always)]
+    pub fn id(&self, x: usize) -> usize {
+        self.grid.idx(x, self.y, self.z)
+    }
+
+    /// f*_k of near node x of the row (panics for another node).
+    #[inline(always)]
+    pub fn population(&self, k: usize, x: usize) -> f64 {
+        let id = self.id(x);
+        assert!(
+            x < self.grid.nx && self.links[id] != 0,
+            "not a near node of the row"
+        );
+        // SAFETY: a fluid node's slot, which no staging writes.
+        unsafe { self.pops.get(k * self.grid.n() + id) }.to_f64()
+    }
+
+    /// Σ_k f*_k of near node x of the row (panics for another node).
+    #[inline(always)]
+    pub fn density(&self, x: usize) -> f64 {
+        let id = self.id(x);
+        assert!(
+            x < self.grid.nx && self.links[id] != 0,
+            "not a near node of the row"
+        );
+        // SAFETY: written by this row's staging, read by this task alone.
+        unsafe { self.near_rho.0.add(id).read() }
+    }
+}
+
+/// Stages the row and runs the hook on it.
+///
+/// # Safety
+/// As [`stage_row`].
+#[inline(always)]
+pub(crate) unsafe fn stage_row_hooked<L: Lattice, T: Real, H: RowHook<L, T>>(
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    owner: &[u32],
+    st: &Staging<'_>,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    y: usize,
+    z: usize,
+) {
+    // SAFETY: by the caller.
+    unsafe { stage_row::<L, T>(grid, pops, owner, st, y, z) };
+    if std::mem::size_of::<H::Plane>() != 0 {
+        let row = NearRow {
+            grid: *grid,
+            y,
+            z,
+            links: st.links,
+            owner,
+            bodies: st.bodies,
+            pops,
+            near_rho: st.near_rho,
+        };
+        hook.row(scratch, plane, &row);
+    }
+}
+
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
 /// fluid node x next to a solid and each of its links i (source s = x − e_i solid, bit i
 /// of `links[x]`), writes [`bounced`] — f*_ī(x) plus the moving-wall term of the body
@@ -83,24 +192,38 @@ impl<'a> Staging<'a> {
 /// pulled by a fluid node; nothing reads solid populations as fluid (mass, momentum and
 /// moments are over fluid nodes). Staging again after a body's motion changed gives the
 /// new wall term, as the fluid slots it reads are untouched.
-pub(crate) fn stage<L: Lattice, T: Real>(
+pub(crate) fn stage<L: Lattice, T: Real, H: RowHook<L, T>>(
     grid: &Grid,
     f: &mut [T],
     row_flagged: &[bool],
     owner: &[u32],
     st: &Staging<'_>,
-) {
+    hook: &H,
+) -> Vec<H::Plane> {
     assert_eq!(f.len(), L::Q * grid.n());
     assert_eq!(st.links.len(), grid.n());
     let pops = Pops::new(f);
-    (0..grid.nz).into_par_iter().for_each(|z| {
-        for y in 0..grid.ny {
-            if row_flagged[grid.row(y, z)] {
-                // SAFETY: rows write disjoint slots and read only fluid nodes.
-                unsafe { stage_row::<L, T>(grid, pops, owner, st, y, z) };
-            }
-        }
-    });
+    (0..grid.nz)
+        .into_par_iter()
+        .map_init(
+            || hook.scratch(),
+            |scratch, z| {
+                let mut plane = hook.plane();
+                for y in 0..grid.ny {
+                    if row_flagged[grid.row(y, z)] {
+                        // SAFETY: rows write disjoint slots and read only fluid nodes.
+                        unsafe {
+                            stage_row_hooked::<L, T, H>(
+                                grid, pops, owner, st, hook, scratch, &mut plane, y, z,
+                            )
+                        };
+                    }
+                }
+                hook.end_plane(scratch, &mut plane);
+                plane
+            },
+        )
+        .collect()
 }
 
 /// [`stage`] for the links of row (y, z).
