@@ -9,6 +9,8 @@
 //! enters is "covered" (its momentum goes to the grain). The visiting order is fixed
 //! (grain index, then z, y, x), so the map does not depend on the thread count.
 
+use rayon::prelude::*;
+
 use quicksand_lbm::boundary::FLUID;
 use quicksand_lbm::{Fluid, Grid, Lattice, Real};
 
@@ -137,70 +139,116 @@ impl OwnershipMap {
     }
 
     /// Re-maps every grain at its new position; returns the covered and uncovered nodes.
+    ///
+    /// The same result as visiting the grains one after another (release what a grain no
+    /// longer covers; then, grain by grain in order, keep its nodes inside and claim the
+    /// free ones, a node two grains cover going to the first): the per-grain scans run in
+    /// parallel on the owners as they stand after the releases, and only the claims of
+    /// free nodes are settled in grain order.
     pub fn update<L: Lattice, T: Real>(
         &mut self,
         fluid: &mut Fluid<L, T>,
         grains: &[GrainLu],
     ) -> MapChanges {
         let grid = fluid.grid();
-        self.released.clear();
+        let first_body = self.first_body;
+        let body = |p: usize| first_body + p as u32;
         // Release the nodes each grain no longer covers (it owns exactly the nodes of its
         // list: only the mapping gives nodes to grains, and only fluid nodes). A node is
         // kept exactly when `for_each_inside` at the new position visits it: its image in
         // the new bounding box, with the same offset formula.
         let dims = [grid.nx as i64, grid.ny as i64, grid.nz as i64];
-        for (p, g) in grains.iter().enumerate() {
-            let r2 = g.radius * g.radius;
-            let b = NodeBox::of_sphere(g);
-            for &id in &self.owned[p] {
-                debug_assert_eq!(fluid.owner()[id], self.body(p));
-                let c = grid.coords(id);
-                let mut d = [0.0; 3];
-                let mut in_box = true;
-                for a in 0..3 {
-                    let u = b.lo[a] + (c[a] as i64 - b.lo[a]).rem_euclid(dims[a]);
-                    in_box &= u <= b.hi[a];
-                    d[a] = u as f64 - g.center[a];
-                }
-                if !(in_box && inside(d, r2)) {
-                    fluid.set_fluid(id);
-                    self.released.push((id, p));
-                }
+        let released: Vec<Vec<usize>> = {
+            let owner = fluid.owner();
+            self.owned
+                .par_iter()
+                .zip(grains)
+                .enumerate()
+                .map(|(p, (owned, g))| {
+                    let r2 = g.radius * g.radius;
+                    let b = NodeBox::of_sphere(g);
+                    let mut out = Vec::new();
+                    for &id in owned {
+                        debug_assert_eq!(owner[id], body(p));
+                        let c = grid.coords(id);
+                        let mut d = [0.0; 3];
+                        let mut in_box = true;
+                        for a in 0..3 {
+                            let u = b.lo[a] + (c[a] as i64 - b.lo[a]).rem_euclid(dims[a]);
+                            in_box &= u <= b.hi[a];
+                            d[a] = u as f64 - g.center[a];
+                        }
+                        if !(in_box && inside(d, r2)) {
+                            out.push(id);
+                        }
+                    }
+                    out
+                })
+                .collect()
+        };
+        self.released.clear();
+        for (p, ids) in released.iter().enumerate() {
+            for &id in ids {
+                fluid.set_fluid(id);
+                self.released.push((id, p));
             }
         }
         self.released.sort_unstable();
         self.taken.clear();
         self.taken.resize(self.released.len(), false);
+        // Each grain's nodes inside, in visiting order: those it owns and the free ones
+        // (their positions in `free`); nodes of other grains are skipped.
+        let free: Vec<Vec<usize>> = {
+            let owner = fluid.owner();
+            self.owned
+                .par_iter_mut()
+                .zip(grains)
+                .enumerate()
+                .map(|(p, (owned, g))| {
+                    owned.clear();
+                    let mut free = Vec::new();
+                    for_each_inside(&grid, g, |id, _| {
+                        let o = owner[id];
+                        if o == body(p) {
+                            owned.push(id);
+                        } else if o == FLUID {
+                            free.push(owned.len());
+                            owned.push(id);
+                        }
+                    });
+                    free
+                })
+                .collect()
+        };
+        // Claims in grain order: a free node already claimed by an earlier grain is
+        // dropped from this grain's list.
         let mut changes = MapChanges::default();
         let mut claims = Vec::new();
-        // Claim the nodes each grain now covers.
-        for (p, g) in grains.iter().enumerate() {
-            let body = self.body(p);
-            let released = &self.released;
-            let taken = &mut self.taken;
-            let covered = &mut changes.covered;
-            let owned = &mut self.owned[p];
-            owned.clear();
+        for (p, free) in free.iter().enumerate() {
+            if free.is_empty() {
+                continue;
+            }
             claims.clear();
-            let owner = fluid.owner();
-            for_each_inside(&grid, g, |id, _| {
-                let o = owner[id];
-                if o == body {
-                    owned.push(id);
-                    return;
+            let owned = &mut self.owned[p];
+            let mut lost = false;
+            for &k in free {
+                let id = owned[k];
+                if fluid.owner()[id] != FLUID {
+                    owned[k] = usize::MAX;
+                    lost = true;
+                    continue;
                 }
-                if o != FLUID {
-                    return;
-                }
-                match released.binary_search_by(|&(n, _)| n.cmp(&id)) {
-                    Ok(k) => taken[k] = true,
-                    Err(_) => covered.push((id, p)),
+                match self.released.binary_search_by(|&(n, _)| n.cmp(&id)) {
+                    Ok(k) => self.taken[k] = true,
+                    Err(_) => changes.covered.push((id, p)),
                 }
                 claims.push(id);
-                owned.push(id);
-            });
+            }
+            if lost {
+                owned.retain(|&id| id != usize::MAX);
+            }
             for &id in &claims {
-                fluid.set_solid(id, body);
+                fluid.set_solid(id, body(p));
             }
         }
         changes.uncovered = self

@@ -84,8 +84,8 @@ impl BoundaryNode {
 /// Midpoint x + e_i/2 of the link from node `pos` (coordinates) along direction i.
 #[inline]
 pub fn link_midpoint<L: Lattice>(pos: [usize; 3], i: usize) -> [f64; 3] {
-    let e = L::E[i];
-    [0, 1, 2].map(|a| pos[a] as f64 + 0.5 * e[a] as f64)
+    let e = L::EF[i];
+    [0, 1, 2].map(|a| pos[a] as f64 + 0.5 * e[a])
 }
 
 /// Largest |e_i| of a velocity set.
@@ -325,7 +325,7 @@ pub(crate) fn link_terms<L: Lattice>(
     rule: MomentumRule,
     rho_ref: f64,
 ) -> ([f64; 3], [f64; 2]) {
-    let e = L::E[i];
+    let e = L::EF[i];
     // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     // u_b = v + ω × r, as `BodyMotion::velocity_at` (same lever, same bits).
@@ -343,22 +343,22 @@ pub(crate) fn link_terms<L: Lattice>(
         body.velocity
     };
     let f_back = if moving {
-        let eu = e[0] as f64 * ub[0] + e[1] as f64 * ub[1] + e[2] as f64 * ub[2];
+        let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
         fi - 2.0 * L::W[i] * rho * eu / CS2
     } else {
         fi
     };
     // Minus the exchange of a uniform fluid at rest at ρ_ref (CouplingParams).
     let background = 2.0 * L::W[i] * rho_ref;
-    let mut dp = [0, 1, 2].map(|c| e[c] as f64 * (fi + f_back - background));
+    let mut dp = [0, 1, 2].map(|c| e[c] * (fi + f_back - background));
     if rule == MomentumRule::GalileanInvariant {
         for c in 0..3 {
             dp[c] -= ub[c] * (fi - f_back);
         }
     }
     let ci = 2.0 * L::W[i] * rho / CS2;
-    let ee = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) as f64;
-    let re = cross(r, e.map(|c| c as f64));
+    let ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    let re = cross(r, e);
     (
         dp,
         [

@@ -60,6 +60,6 @@ pub fn force_torque<L: Lattice>(
 #[inline]
 pub(crate) fn link_force<L: Lattice>(g: f64, psi_x: f64, psi_s: f64, i: usize) -> [f64; 3] {
     let m = g * psi_x * L::W[i] * psi_s;
-    let e = L::E[i];
-    [0, 1, 2].map(|a| m * e[a] as f64)
+    let e = L::EF[i];
+    [0, 1, 2].map(|a| m * e[a])
 }

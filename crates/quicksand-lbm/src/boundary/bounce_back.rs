@@ -327,11 +327,11 @@ pub(crate) fn bounced<L: Lattice>(
     at: [usize; 3],
     i: usize,
 ) -> f64 {
-    let e = L::E[i];
+    let e = L::EF[i];
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     let mut v = f_out;
     if moving {
-        let p = [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c] as f64);
+        let p = [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c]);
         let ub = body.velocity_at(p, [grid.nx as f64, grid.ny as f64, grid.nz as f64]);
         v += ladd_term::<L>(i, rho, ub);
     }

@@ -3,11 +3,22 @@
 //! 2 w_i ρ (e_i·u_b)/c_s², e_i the direction of the population after the bounce
 //! (from the wall into the fluid). ρ is the density of the fluid node.
 
-use crate::equilibrium::dot;
 use crate::lattice::{Lattice, CS2};
 
 /// The moving-wall correction for the population arriving along e_i.
 #[inline(always)]
 pub(crate) fn ladd_term<L: Lattice>(i: usize, rho: f64, ub: [f64; 3]) -> f64 {
-    2.0 * L::W[i] * rho * dot(L::E[i], ub) / CS2
+    2.0 * L::W[i] * rho * dot_dynamic(L::EF[i], ub) / CS2
+}
+
+/// [`crate::equilibrium::dot`] for a direction known only at run time, without its
+/// branches and with the same bits: ±v_c added for components ±1, −0.0 (which leaves
+/// any sum unchanged) for the zero ones.
+#[inline(always)]
+fn dot_dynamic(e: [f64; 3], v: [f64; 3]) -> f64 {
+    let mut s = -0.0;
+    for c in 0..3 {
+        s += if e[c] == 0.0 { -0.0 } else { e[c] * v[c] };
+    }
+    s
 }

@@ -29,6 +29,24 @@ pub trait Lattice: Copy + Clone + Default + Send + Sync + std::fmt::Debug + 'sta
     const W: [f64; Q_MAX];
     /// Index of the opposite direction: e_OPP[i] = −e_i.
     const OPP: [usize; Q_MAX];
+    /// The velocities as f64 (the same values: per-link code reads them from this table
+    /// instead of converting at run time).
+    const EF: [[f64; 3]; Q_MAX] = to_f64(&Self::E);
+}
+
+/// The velocity table as f64, at compile time.
+const fn to_f64(e: &[[i32; 3]; Q_MAX]) -> [[f64; 3]; Q_MAX] {
+    let mut out = [[0.0f64; 3]; Q_MAX];
+    let mut i = 0;
+    while i < Q_MAX {
+        let mut c = 0;
+        while c < 3 {
+            out[i][c] = e[i][c] as f64;
+            c += 1;
+        }
+        i += 1;
+    }
+    out
 }
 
 /// The opposite-direction table of a velocity set, computed at compile time.
