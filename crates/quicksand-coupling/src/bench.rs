@@ -125,7 +125,6 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         CouplingParams::default(),
     )?;
     let split = timed_steps(&mut sys, inp.steps)?;
-    let (lbm, map, me, dem) = (split.lbm, split.mapping, split.momentum_exchange, split.dem);
     let mut r = Report::new("bench-coupled");
     split.report(&mut r, grid.n());
     r.metric("grains", grains as u64)
@@ -150,7 +149,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         let shaking_model_s = units.time_prototype_to_model_s(25.0);
         let lbm_steps = (shaking_model_s / units.dt_s()).ceil();
         let scale = PAPER_GRAINS / grains as f64;
-        let projected_ms = lbm + (map + me + dem) * scale;
+        let projected_ms = split.lbm + split.grain_stages() * scale;
         r.metric("lbm_steps", lbm_steps)
             .metric("projected_ms_per_step", projected_ms)
             .metric("projected_hours", projected_ms * lbm_steps / 3.6e6);
@@ -159,33 +158,43 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
             .input("paper_grains", PAPER_GRAINS)
             .input(
                 "projection",
-                "ms_per_step = lbm + (grain stages) x 3100/grains; hours = that x lbm_steps",
+                "ms_per_step = lbm + (grain stages: bounce_back + mapping + momentum_exchange + dem) x 3100/grains; hours = that x lbm_steps",
             );
     }
-    r.why("coupling_fraction = (mapping + momentum_exchange + dem) / lbm, momentum_exchange including the Shan-Chen solid force, target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)");
+    r.why(COUPLING_WHY);
     Ok(r)
 }
 
-/// Milliseconds per LBM step: the wall time and the stages of [`CoupledSystem::times`].
-#[derive(Debug, Clone, Copy)]
+/// What the coupling fraction measures (both benches' `why`).
+const COUPLING_WHY: &str = "coupling_fraction = (bounce_back + mapping + momentum_exchange + dem) / lbm: bounce_back is the staging of the bounce-back links (twice per step) with the momentum exchange summed in it, momentum_exchange the Shan-Chen solid force and the force assembly, lbm the fluid passes without the staging; target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)";
+
+/// Milliseconds per LBM step: the wall time and the stages of [`CoupledSystem::times`]
+/// (see [`crate::timing::StageTimes`]).
+#[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Split {
     pub ms_per_step: f64,
     pub lbm: f64,
+    pub bounce_back: f64,
     pub mapping: f64,
     pub momentum_exchange: f64,
     pub dem: f64,
 }
 
 impl Split {
+    /// The stages whose cost grows with the grains, ms.
+    pub fn grain_stages(&self) -> f64 {
+        self.bounce_back + self.mapping + self.momentum_exchange + self.dem
+    }
+
     fn coupling_fraction(&self) -> f64 {
-        (self.mapping + self.momentum_exchange + self.dem) / self.lbm
+        self.grain_stages() / self.lbm
     }
 
     fn report(&self, r: &mut Report, nodes: usize) {
         r.metric("ms_per_step", self.ms_per_step)
             .metric(
                 "split",
-                serde_json::json!({"lbm": self.lbm,
+                serde_json::json!({"lbm": self.lbm, "bounce_back": self.bounce_back,
                     "mapping": self.mapping, "momentum_exchange": self.momentum_exchange,
                     "dem": self.dem, "unit": "ms per LBM step"}),
             )
@@ -243,6 +252,7 @@ pub fn timed_steps<L: Lattice, T: Real>(
     Ok(Split {
         ms_per_step: 1e3 * wall_s / steps as f64,
         lbm: per(t1.lbm, t0.lbm),
+        bounce_back: per(t1.bounce_back, t0.bounce_back),
         mapping: per(t1.mapping, t0.mapping),
         momentum_exchange: per(t1.momentum_exchange, t0.momentum_exchange),
         dem: per(t1.dem, t0.dem),
@@ -389,6 +399,6 @@ fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
             "grains_source",
             "450 grains pluviated and settled (kinetic energy ratio 1e-4), then at rest",
         );
-    r.why("the demo scenario's packed bed: coupling_fraction = (mapping + momentum_exchange + dem) / lbm, momentum_exchange including the Shan-Chen solid force, target <= 0.5 (SPEC §7); digest: FNV-1a of the final populations and grain states, equal across builds that give identical results");
+    r.why(&format!("the demo scenario's packed bed; {COUPLING_WHY}; digest: FNV-1a of the final populations of the fluid nodes and grain states, equal across builds that give identical results"));
     Ok(r)
 }

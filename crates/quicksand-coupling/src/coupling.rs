@@ -16,8 +16,6 @@ use crate::momentum_exchange::MomentumRule;
 use crate::refill;
 use crate::timing::{timed, StageTimes};
 
-use std::time::Instant;
-
 /// A grain as the fluid sees it, lattice units (ω in radians per step).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GrainLu {
@@ -333,11 +331,11 @@ impl FluidGrainCoupling {
         for (p, g) in motion.iter().enumerate() {
             fluid.set_body_motion(self.map.body(p), g.motion());
         }
-        timed(&mut self.times.lbm, || {
+        book_staging(fluid, &mut self.times, |f| {
             if with_moments {
-                fluid.step_with_moments()
+                f.step_with_moments()
             } else {
-                fluid.step()
+                f.step()
             }
         });
         Ok(())
@@ -379,11 +377,9 @@ impl FluidGrainCoupling {
 
     /// Stages 2 and 4 ([`crate::link_pass`]): the fluid's first staging of the step
     /// ([`Fluid::prepare_with`]) sums the momentum exchange with the populations the
-    /// coming bounce-back reflects, row by row as it stages them; then one pass over the
-    /// links sums the Shan–Chen force between the fluid and each grain's solid nodes
-    /// from the ψ that staging produced. The momentum exchange's share of the fused pass
-    /// (its rows' summed time over the thread count) is booked under
-    /// `momentum_exchange`, the rest under `lbm`.
+    /// coming bounce-back reflects, link by link as it stages them; then one pass over
+    /// the links sums the Shan–Chen force between the fluid and each grain's solid nodes
+    /// from the ψ that staging produced.
     fn exchange<L: Lattice, T: Real>(&mut self, fluid: &mut Fluid<L, T>, times: &mut StageTimes) {
         let sc = fluid.params().shan_chen;
         let psi_ref = match (sc, self.params.reference_density) {
@@ -398,16 +394,12 @@ impl FluidGrainCoupling {
             psi_ref,
         };
         let hook = link_pass::ExchangeHook { params: lp };
-        let t = Instant::now();
-        let planes = fluid.prepare_with(&hook);
-        let fused_s = t.elapsed().as_secs_f64();
-        let busy_s: f64 = planes.iter().map(|p| p.busy_s).sum();
-        let share_s = (busy_s / rayon::current_num_threads() as f64).min(fused_s);
-        times.lbm += fused_s - share_s;
-        times.momentum_exchange += share_s;
-        self.links.clear();
-        self.links.resize(self.len(), link_pass::Acc::default());
-        link_pass::reduce(&planes, &mut self.links);
+        let planes = book_staging(fluid, times, |f| f.prepare_with(&hook));
+        timed(&mut times.momentum_exchange, || {
+            self.links.clear();
+            self.links.resize(self.len(), link_pass::Acc::default());
+            link_pass::reduce(&planes, &mut self.links);
+        });
         if let Some(s) = sc {
             timed(&mut times.momentum_exchange, || {
                 let inp = link_pass::ShanChenInput {
@@ -434,4 +426,22 @@ impl FluidGrainCoupling {
             };
         }
     }
+}
+
+/// Runs a fluid pass `f`, booking the bounce-back staging inside it (the fluid's
+/// thread-summed staging time over the thread count) under `bounce_back` and the rest
+/// under `lbm`.
+fn book_staging<L: Lattice, T: Real, R>(
+    fluid: &mut Fluid<L, T>,
+    times: &mut StageTimes,
+    f: impl FnOnce(&mut Fluid<L, T>) -> R,
+) -> R {
+    let busy0 = fluid.staging_seconds();
+    let t = std::time::Instant::now();
+    let r = f(fluid);
+    let wall = t.elapsed().as_secs_f64();
+    let share = ((fluid.staging_seconds() - busy0) / rayon::current_num_threads() as f64).min(wall);
+    times.bounce_back += share;
+    times.lbm += wall - share;
+    r
 }

@@ -17,13 +17,13 @@
 
 use rayon::prelude::*;
 
-use std::time::Instant;
-
-use quicksand_lbm::boundary::bounce_back::{NearRow, RowHook};
+use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook};
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::{Grid, Lattice, Real};
 
-use crate::momentum_exchange::{cross, lever, link_midpoint, link_terms, Exchange, MomentumRule};
+use crate::momentum_exchange::{
+    cross, lever, link_midpoint, link_terms_at, Exchange, MomentumRule,
+};
 use crate::shan_chen_solid;
 
 /// What one grain receives from the links of one plane.
@@ -82,12 +82,10 @@ pub(crate) struct ShanChenInput<'a> {
     pub g: f64,
 }
 
-/// One plane's accumulators, in the order the grains are first met, and the time the
-/// plane's rows took (the momentum exchange's share of the pass it rides in).
+/// One plane's accumulators, in the order the grains are first met.
 #[derive(Debug, Default)]
 pub(crate) struct PlaneAcc {
     pub accs: Vec<(u32, Acc)>,
-    pub busy_s: f64,
 }
 
 /// The accumulator of grain `p` in `plane` (`slot` maps a grain to its accumulator).
@@ -115,7 +113,7 @@ pub(crate) struct ExchangeHook {
     pub params: LinkParams,
 }
 
-impl<L: Lattice, T: Real> RowHook<L, T> for ExchangeHook {
+impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     type Scratch = Vec<u32>;
     type Plane = PlaneAcc;
 
@@ -127,57 +125,38 @@ impl<L: Lattice, T: Real> RowHook<L, T> for ExchangeHook {
         PlaneAcc::default()
     }
 
-    fn row(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, row: &NearRow<'_, T>) {
-        let t = Instant::now();
-        exchange_row::<L, T>(&self.params, slot, plane, row);
-        plane.busy_s += t.elapsed().as_secs_f64();
+    #[inline(always)]
+    fn link(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, l: &LinkAt) {
+        let lp = &self.params;
+        let b = l.body;
+        if b < lp.first || (b - lp.first) as usize >= lp.count {
+            return;
+        }
+        let acc = acc_of(plane, slot, (b - lp.first) as usize);
+        // The link towards the solid: direction i = dir̄, the population f*_i(x) = f_out.
+        let i = L::OPP[l.dir];
+        let (dp, dr) = link_terms_at::<L>(
+            l.wall_velocity,
+            l.moving,
+            l.lever,
+            l.rho,
+            l.f_out,
+            i,
+            lp.rule,
+            lp.rho_ref,
+        );
+        let t = cross(l.lever, dp);
+        for c in 0..3 {
+            acc.force[c] += dp[c];
+            acc.torque[c] += t[c];
+        }
+        acc.drag[0] += dr[0];
+        acc.drag[1] += dr[1];
     }
 
     fn end_plane(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc) {
         for (p, _) in &plane.accs {
             slot[*p as usize] = u32::MAX;
-        }
-    }
-}
-
-#[inline(always)]
-fn exchange_row<L: Lattice, T: Real>(
-    lp: &LinkParams,
-    slot: &mut [u32],
-    plane: &mut PlaneAcc,
-    row: &NearRow<'_, T>,
-) {
-    let g = row.grid;
-    let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
-    let (y, z) = (row.y, row.z);
-    for x in 0..g.nx {
-        let id = row.id(x);
-        let mut m = row.links[id];
-        if m == 0 {
-            continue;
-        }
-        let rho = row.density(x);
-        while m != 0 {
-            let j = m.trailing_zeros() as usize;
-            m &= m - 1;
-            // The link towards the solid: direction i = j̄, s = x + e_i.
-            let i = L::OPP[j];
-            let s = g.neighbor(x, y, z, L::E[i]);
-            let Some(p) = grain_of(row.owner, s, lp) else {
-                continue;
-            };
-            let acc = acc_of(plane, slot, p);
-            let body = &row.bodies[lp.first as usize + p];
-            let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-            let fi = row.population(i, x);
-            let (dp, dr) = link_terms::<L>(body, r, rho, fi, i, lp.rule, lp.rho_ref);
-            let t = cross(r, dp);
-            for c in 0..3 {
-                acc.force[c] += dp[c];
-                acc.torque[c] += t[c];
-            }
-            acc.drag[0] += dr[0];
-            acc.drag[1] += dr[1];
         }
     }
 }

@@ -325,23 +325,32 @@ pub(crate) fn link_terms<L: Lattice>(
     rule: MomentumRule,
     rho_ref: f64,
 ) -> ([f64; 3], [f64; 2]) {
-    let e = L::EF[i];
     // The kernel adds the Ladd term only for a moving body; it is zero otherwise.
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     // u_b = v + ω × r, as `BodyMotion::velocity_at` (same lever, same bits).
-    let ub = if !moving {
-        [0.0; 3]
-    } else if body.omega != [0.0; 3] {
-        let v = body.velocity;
-        let w = body.omega;
-        [
-            v[0] + w[1] * r[2] - w[2] * r[1],
-            v[1] + w[2] * r[0] - w[0] * r[2],
-            v[2] + w[0] * r[1] - w[1] * r[0],
-        ]
+    let ub = if moving {
+        body.velocity_with_lever(r)
     } else {
-        body.velocity
+        [0.0; 3]
     };
+    link_terms_at::<L>(ub, moving, r, rho, fi, i, rule, rho_ref)
+}
+
+/// [`link_terms`] with the wall velocity u_b at the link midpoint known (`moving`: the
+/// body moves, so the bounced population carries the Ladd term).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn link_terms_at<L: Lattice>(
+    ub: [f64; 3],
+    moving: bool,
+    r: [f64; 3],
+    rho: f64,
+    fi: f64,
+    i: usize,
+    rule: MomentumRule,
+    rho_ref: f64,
+) -> ([f64; 3], [f64; 2]) {
+    let e = L::EF[i];
     let f_back = if moving {
         let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
         fi - 2.0 * L::W[i] * rho * eu / CS2

@@ -5,12 +5,16 @@ use std::time::Instant;
 /// Accumulated seconds per stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimes {
-    /// Fused stream/collide with bounce-back (the fluid kernel, ψ pass included).
+    /// The fluid passes (stream–collide, ψ) less the bounce-back staging in them.
     pub lbm: f64,
+    /// Staging the bounce-back links, both stagings of the step, with the momentum
+    /// exchange summed in the first (the rows' time inside the fluid passes over the
+    /// thread count).
+    pub bounce_back: f64,
     /// Ownership map, covered and uncovered nodes.
     pub mapping: f64,
-    /// Momentum-exchange force and torque and the Shan–Chen solid force on every grain
-    /// (one pass, `link_pass`).
+    /// The Shan–Chen solid force on every grain (`link_pass::shan_chen`) and the force
+    /// assembly (the momentum exchange itself is summed in the staging, `bounce_back`).
     pub momentum_exchange: f64,
     /// DEM sub-steps (and the unit conversions around them).
     pub dem: f64,
@@ -19,12 +23,12 @@ pub struct StageTimes {
 impl StageTimes {
     /// Coupling plus DEM time over fluid time.
     pub fn coupling_fraction(&self) -> f64 {
-        (self.mapping + self.momentum_exchange + self.dem) / self.lbm
+        (self.mapping + self.bounce_back + self.momentum_exchange + self.dem) / self.lbm
     }
 
     /// Sum of all stages, s.
     pub fn total(&self) -> f64 {
-        self.lbm + self.mapping + self.momentum_exchange + self.dem
+        self.lbm + self.bounce_back + self.mapping + self.momentum_exchange + self.dem
     }
 }
 

@@ -1,7 +1,7 @@
 //! The fluid solver: state (populations, solid map, body motions), parameters and
 //! scratch kept apart; one `step` runs ψ pass → fused stream/collide → pressure face.
 
-use crate::boundary::bounce_back::{self, NoHook, RowHook, Staging};
+use crate::boundary::bounce_back::{self, LinkHook, NoHook, Staging};
 use crate::boundary::{pressure, BodyMotion, FLUID};
 use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq;
@@ -112,6 +112,8 @@ pub struct Fluid<L: Lattice, T: Real> {
     prepared: bool,
     /// Whether a body's motion changed since the bounce-back was staged.
     restage: bool,
+    /// Thread-summed time spent staging the bounce-back, s (cumulative).
+    staging_busy_s: f64,
     /// Density Σ f* of each fluid node next to a solid, from the last staging.
     near_rho: Vec<f64>,
     rho: Vec<f64>,
@@ -155,6 +157,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             all_dirty: true,
             prepared: false,
             restage: false,
+            staging_busy_s: 0.0,
             near_rho: vec![0.0; n],
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
@@ -413,6 +416,13 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.advance(true);
     }
 
+    /// Thread-summed wall time spent staging the bounce-back links (both stagings of
+    /// every step, and whatever a [`LinkHook`] did on the links), s since creation: a
+    /// coupling books this share of the fluid passes as its own.
+    pub fn staging_seconds(&self) -> f64 {
+        self.staging_busy_s
+    }
+
     /// Brings the node flags up to date, stages the bounce-back ([`bounce_back::stage`])
     /// and computes the pseudopotential ψ the next step will use, from the populations
     /// and body motions as they are now. The next [`Fluid::step`] then skips them, so a
@@ -427,7 +437,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// [`Fluid::prepare`], running `hook` on each row near a solid right after the row is
     /// staged (while its populations are in cache); returns the planes' results in plane
     /// order.
-    pub fn prepare_with<H: RowHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
+    pub fn prepare_with<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
         self.refresh_flags();
         let planes = self.stage_and_psi(hook);
         self.prepared = true;
@@ -436,7 +446,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
     /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
-    fn stage_and_psi<H: RowHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
+    fn stage_and_psi<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
         let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, false);
         let planes = if self.params.shan_chen.is_none() {
             bounce_back::stage::<L, T, H>(
@@ -461,12 +471,13 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 hook,
             )
         };
+        self.staging_busy_s += staging.busy_s();
         self.restage = false;
         planes
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn psi_pass<H: RowHook<L, T>>(
+    fn psi_pass<H: LinkHook<L, T>>(
         grid: Grid,
         params: &FluidParams,
         src: Pops<'_, T>,
@@ -526,8 +537,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             self.params.forcing.code()
         };
         let g = sc.map(|s| s.g).unwrap_or(0.0);
-        let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, true);
-        let staging = restage.then_some(&staging);
+        let restaging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, true);
+        let staging = restage.then_some(&restaging);
         let inp = StepInput {
             grid: self.grid,
             src: Pops::new(&mut self.f),
@@ -567,6 +578,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             }
             (_, _) => stream_collide::step::<L, T, { forcing::EDM }, true>(&inp, dst, m, staging),
         }
+        self.staging_busy_s += restaging.busy_s();
         if let Some(rho_b) = self.params.top_density {
             pressure::apply_top::<L, T>(&self.grid, &mut self.f_next, &self.owner, rho_b);
         }

@@ -13,7 +13,8 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{source_rows, stage_row, stage_row_hooked, RowHook, Staging};
+use crate::boundary::bounce_back::{source_rows, stage_row, LinkHook, NoHook, Staging};
+
 use crate::boundary::FLUID;
 use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
@@ -21,6 +22,7 @@ use crate::collision::Rates;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
+use std::time::Instant;
 
 /// Nodes per chunk of the fast path: one AVX-512 vector of f64.
 const W: usize = avx512::LANES;
@@ -233,16 +235,34 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     let out = SyncPtr(dst.as_mut_ptr());
     let simd = avx512::available();
     (0..grid.nz).into_par_iter().for_each(|z| {
+        let mut staged = 0u128;
         for y in 0..grid.ny {
             if let Some(st) = staging {
                 if inp.row_flagged[grid.row(y, z)] {
+                    let t = Instant::now();
                     // SAFETY: the row's own links; the slots they write are pulled by
                     // the row's own nodes alone, next.
-                    unsafe { stage_row::<L, T>(&grid, inp.src, inp.owner, st, y, z) };
+                    unsafe {
+                        stage_row::<L, T, NoHook>(
+                            &grid,
+                            inp.src,
+                            inp.owner,
+                            st,
+                            &NoHook,
+                            &mut (),
+                            &mut (),
+                            y,
+                            z,
+                        )
+                    };
+                    staged += t.elapsed().as_nanos();
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
+        }
+        if let Some(st) = staging {
+            st.add_busy_ns(staged as u64);
         }
     });
 }
@@ -475,7 +495,7 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 /// ([`stage_row`]), whose slots only that row pulls: the staging's reads and writes are
 /// the lines the row's pull is about to load.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: RowHook<L, T>>(
+pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHook<L, T>>(
     inp: &StepInput<'_, T>,
     psi: &mut [f64],
     psi_of: P,
@@ -491,16 +511,19 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: RowHook
             || hook.scratch(),
             |scratch, (z, plane)| {
                 let mut out = hook.plane();
+                let mut staged = 0u128;
                 let mut rho_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
+                        let t = Instant::now();
                         // SAFETY: the row's own links (see `step`).
                         unsafe {
-                            stage_row_hooked::<L, T, H>(
+                            stage_row::<L, T, H>(
                                 &grid, inp.src, inp.owner, staging, hook, scratch, &mut out, y, z,
                             )
                         };
+                        staged += t.elapsed().as_nanos();
                     }
                     let src_row = source_rows::<L>(&grid, y, z);
                     let row = grid.idx(0, y, z);
@@ -547,6 +570,7 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: RowHook
                         plane[local] = psi_of(rho);
                     }
                 }
+                staging.add_busy_ns(staged as u64);
                 hook.end_plane(scratch, &mut out);
                 out
             },

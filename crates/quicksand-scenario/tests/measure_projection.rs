@@ -43,7 +43,7 @@ fn grains_that_do_not_fit_scale_the_grain_stages() {
         m.grains_placed
     );
     let s = m.split_ms;
-    let grain = s.mapping + s.momentum_exchange + s.dem;
+    let grain = s.bounce_back + s.mapping + s.momentum_exchange + s.dem;
     let scale = 400.0 / m.grains_placed as f64;
     let want = m.measured_ms_per_step + grain * (scale - 1.0);
     assert!((m.ms_per_step - want).abs() <= 1e-9 * want);

@@ -16,6 +16,9 @@ use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
 use crate::stream_collide::{Pops, SyncPtr};
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
 /// Start of the source row of each direction for row (y, z): `src_row[i]` is the SoA index
 /// of population i at node (0, y − e_iy, z − e_iz).
 #[inline]
@@ -43,6 +46,8 @@ pub(crate) struct Staging<'a> {
     pub bodies: &'a [BodyMotion],
     near_rho: SyncPtr<f64>,
     rho_known: bool,
+    /// Thread-summed time of the staged rows, ns.
+    busy_ns: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
@@ -61,24 +66,45 @@ impl<'a> Staging<'a> {
             bodies,
             near_rho: SyncPtr(near_rho.as_mut_ptr()),
             rho_known,
+            busy_ns: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
     }
+
+    /// Adds the time since `t` to the staging's busy time (once per plane).
+    #[inline]
+    pub(crate) fn add_busy(&self, t: Instant) {
+        self.add_busy_ns(t.elapsed().as_nanos() as u64);
+    }
+
+    /// Adds `ns` to the staging's busy time.
+    #[inline]
+    pub(crate) fn add_busy_ns(&self, ns: u64) {
+        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    }
+
+    /// Thread-summed time spent staging, s.
+    pub(crate) fn busy_s(&self) -> f64 {
+        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
 }
 
-/// Work a coupling does on the links of each row while the first staging of a step
-/// ([`crate::Fluid::prepare_with`]) has them at hand: called once per row near a solid,
-/// right after the row is staged, rows of a plane in y order, planes in parallel, each
-/// plane's result returned in plane order (so sums over planes in that order do not
-/// depend on the thread count).
-pub trait RowHook<L: Lattice, T: Real>: Sync {
+/// Work a coupling does on each link while the first staging of a step
+/// ([`crate::Fluid::prepare_with`]) has it at hand: called for every link of the rows
+/// near a solid as the link is staged (nodes in index order, links ascending), planes in
+/// parallel, each plane's result returned in plane order (so sums over planes in that
+/// order do not depend on the thread count).
+pub trait LinkHook<L: Lattice, T: Real>: Sync {
+    /// Whether [`LinkHook::link`] does anything (the staging then works out the lever
+    /// and wall velocity of every link for it).
+    const ACTIVE: bool = true;
     /// Per-thread scratch, reused across the planes a thread visits.
     type Scratch: Send;
     /// What one plane gives.
     type Plane: Send;
     fn scratch(&self) -> Self::Scratch;
     fn plane(&self) -> Self::Plane;
-    fn row(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, row: &NearRow<'_, T>);
+    fn link(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, link: &LinkAt);
     /// After the plane's last row.
     fn end_plane(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane);
 }
@@ -86,93 +112,33 @@ pub trait RowHook<L: Lattice, T: Real>: Sync {
 /// No work: [`crate::Fluid::prepare`].
 pub struct NoHook;
 
-impl<L: Lattice, T: Real> RowHook<L, T> for NoHook {
+impl<L: Lattice, T: Real> LinkHook<L, T> for NoHook {
+    const ACTIVE: bool = false;
     type Scratch = ();
     type Plane = ();
     fn scratch(&self) {}
     fn plane(&self) {}
     #[inline(always)]
-    fn row(&self, _: &mut (), _: &mut (), _: &NearRow<'_, T>) {}
+    fn link(&self, _: &mut (), _: &mut (), _: &LinkAt) {}
     fn end_plane(&self, _: &mut (), _: &mut ()) {}
 }
 
-/// A row near a solid as [`RowHook::row`] sees it, just staged: the link masks, owners
-/// and bodies, and the populations f*_k and density of the row's near nodes (the slots no
-/// task writes during the pass; other nodes' populations are not readable here).
-pub struct NearRow<'a, T> {
-    pub grid: Grid,
-    pub y: usize,
-    pub z: usize,
-    pub links: &'a [u32],
-    pub owner: &'a [u32],
-    pub bodies: &'a [BodyMotion],
-    pops: Pops<'a, T>,
-    near_rho: SyncPtr<f64>,
-}
-
-impl<T: Real> NearRow<'_, T> {
-    /// Index of node x of the row.
-    #[inline(always)]
-    pub fn id(&self, x: usize) -> usize {
-        self.grid.idx(x, self.y, self.z)
-    }
-
-    /// f*_k of near node x of the row (panics for another node).
-    #[inline(always)]
-    pub fn population(&self, k: usize, x: usize) -> f64 {
-        let id = self.id(x);
-        assert!(
-            x < self.grid.nx && self.links[id] != 0,
-            "not a near node of the row"
-        );
-        // SAFETY: a fluid node's slot, which no staging writes.
-        unsafe { self.pops.get(k * self.grid.n() + id) }.to_f64()
-    }
-
-    /// Σ_k f*_k of near node x of the row (panics for another node).
-    #[inline(always)]
-    pub fn density(&self, x: usize) -> f64 {
-        let id = self.id(x);
-        assert!(
-            x < self.grid.nx && self.links[id] != 0,
-            "not a near node of the row"
-        );
-        // SAFETY: written by this row's staging, read by this task alone.
-        unsafe { self.near_rho.0.add(id).read() }
-    }
-}
-
-/// Stages the row and runs the hook on it.
-///
-/// # Safety
-/// As [`stage_row`].
-#[inline(always)]
-pub(crate) unsafe fn stage_row_hooked<L: Lattice, T: Real, H: RowHook<L, T>>(
-    grid: &Grid,
-    pops: Pops<'_, T>,
-    owner: &[u32],
-    st: &Staging<'_>,
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
-    y: usize,
-    z: usize,
-) {
-    // SAFETY: by the caller.
-    unsafe { stage_row::<L, T>(grid, pops, owner, st, y, z) };
-    if std::mem::size_of::<H::Plane>() != 0 {
-        let row = NearRow {
-            grid: *grid,
-            y,
-            z,
-            links: st.links,
-            owner,
-            bodies: st.bodies,
-            pops,
-            near_rho: st.near_rho,
-        };
-        hook.row(scratch, plane, &row);
-    }
+/// One bounce-back link as staged: fluid node `node`, the direction `dir` along which
+/// the bounced population arrives (source node x − e_dir solid, owned by `body`), the
+/// population f*_{dir̄}(x) that leaves towards the solid, the node's density
+/// Σ_k f*_k(x), the lever from the body's centre to the link midpoint x − e_dir/2
+/// (minimum image) and the wall velocity there (zero for a body at rest).
+#[derive(Debug, Clone, Copy)]
+pub struct LinkAt {
+    pub node: [usize; 3],
+    pub dir: usize,
+    pub body: u32,
+    pub f_out: f64,
+    pub rho: f64,
+    pub lever: [f64; 3],
+    pub wall_velocity: [f64; 3],
+    /// Whether the body moves (the staged value carries the moving-wall term).
+    pub moving: bool,
 }
 
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
@@ -192,7 +158,7 @@ pub(crate) unsafe fn stage_row_hooked<L: Lattice, T: Real, H: RowHook<L, T>>(
 /// pulled by a fluid node; nothing reads solid populations as fluid (mass, momentum and
 /// moments are over fluid nodes). Staging again after a body's motion changed gives the
 /// new wall term, as the fluid slots it reads are untouched.
-pub(crate) fn stage<L: Lattice, T: Real, H: RowHook<L, T>>(
+pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     f: &mut [T],
     row_flagged: &[bool],
@@ -209,16 +175,18 @@ pub(crate) fn stage<L: Lattice, T: Real, H: RowHook<L, T>>(
             || hook.scratch(),
             |scratch, z| {
                 let mut plane = hook.plane();
+                let t = Instant::now();
                 for y in 0..grid.ny {
                     if row_flagged[grid.row(y, z)] {
                         // SAFETY: rows write disjoint slots and read only fluid nodes.
                         unsafe {
-                            stage_row_hooked::<L, T, H>(
+                            stage_row::<L, T, H>(
                                 grid, pops, owner, st, hook, scratch, &mut plane, y, z,
                             )
                         };
                     }
                 }
+                st.add_busy(t);
                 hook.end_plane(scratch, &mut plane);
                 plane
             },
@@ -226,21 +194,26 @@ pub(crate) fn stage<L: Lattice, T: Real, H: RowHook<L, T>>(
         .collect()
 }
 
-/// [`stage`] for the links of row (y, z).
+/// [`stage`] for the links of row (y, z), each handed to `hook` as it is staged.
 ///
 /// # Safety
 /// No other task reads or writes the slots the row's links fill (those its own nodes
 /// pull) or writes its nodes' populations; `near_rho` of the row is this task's.
 #[inline]
-pub(crate) unsafe fn stage_row<L: Lattice, T: Real>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     pops: Pops<'_, T>,
     owner: &[u32],
     st: &Staging<'_>,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
     y: usize,
     z: usize,
 ) {
     let n = grid.n();
+    let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let rows = source_rows::<L>(grid, y, z);
     let base = grid.idx(0, y, z);
     if y + 1 < grid.ny {
@@ -268,13 +241,48 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real>(
             m &= m - 1;
             let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
             let si = rows[i] + xs;
-            let body = &st.bodies[owner[si - i * n] as usize];
-            let v = bounced::<L>(grid, column(L::OPP[i]), rho, body, [x, y, z], i);
+            let b = owner[si - i * n];
+            let body = &st.bodies[b as usize];
+            let f_out = column(L::OPP[i]);
+            let v = if H::ACTIVE {
+                let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
+                let lever = body.lever(link_point::<L>([x, y, z], i), dims);
+                let wall_velocity = if moving {
+                    body.velocity_with_lever(lever)
+                } else {
+                    [0.0; 3]
+                };
+                let link = LinkAt {
+                    node: [x, y, z],
+                    dir: i,
+                    body: b,
+                    f_out,
+                    rho,
+                    lever,
+                    wall_velocity,
+                    moving,
+                };
+                hook.link(scratch, plane, &link);
+                if moving {
+                    f_out + ladd_term::<L>(i, rho, wall_velocity)
+                } else {
+                    f_out
+                }
+            } else {
+                bounced::<L>(grid, f_out, rho, body, [x, y, z], i)
+            };
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             unsafe { pops.write(si, T::from_f64(v)) };
         }
     }
+}
+
+/// The midpoint x − e_i/2 of the link along which a population arrives at `at`.
+#[inline(always)]
+fn link_point<L: Lattice>(at: [usize; 3], i: usize) -> [f64; 3] {
+    let e = L::EF[i];
+    [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c])
 }
 
 /// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's own
@@ -327,11 +335,10 @@ pub(crate) fn bounced<L: Lattice>(
     at: [usize; 3],
     i: usize,
 ) -> f64 {
-    let e = L::EF[i];
     let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
     let mut v = f_out;
     if moving {
-        let p = [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c]);
+        let p = link_point::<L>(at, i);
         let ub = body.velocity_at(p, [grid.nx as f64, grid.ny as f64, grid.nz as f64]);
         v += ladd_term::<L>(i, rho, ub);
     }

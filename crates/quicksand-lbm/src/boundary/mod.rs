@@ -31,6 +31,12 @@ impl BodyMotion {
         if self.omega == [0.0; 3] {
             return self.velocity;
         }
+        self.velocity_with_lever(self.lever(p, dims))
+    }
+
+    /// The lever from the centre to point `p` of a box of size `dims`, minimum image.
+    #[inline(always)]
+    pub fn lever(&self, p: [f64; 3], dims: [f64; 3]) -> [f64; 3] {
         let mut r = [0.0; 3];
         for c in 0..3 {
             let mut d = p[c] - self.center[c];
@@ -40,6 +46,15 @@ impl BodyMotion {
                 d -= dims[c] * (d / dims[c]).round();
             }
             r[c] = d;
+        }
+        r
+    }
+
+    /// v + ω × r for the lever r ([`Self::velocity_at`] with the lever known).
+    #[inline(always)]
+    pub fn velocity_with_lever(&self, r: [f64; 3]) -> [f64; 3] {
+        if self.omega == [0.0; 3] {
+            return self.velocity;
         }
         let w = self.omega;
         [

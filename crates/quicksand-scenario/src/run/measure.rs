@@ -15,6 +15,7 @@
 
 use serde::Serialize;
 
+use quicksand_coupling::bench::Split;
 use quicksand_coupling::FluidGravity;
 use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Wall, G0};
@@ -25,16 +26,6 @@ use crate::config::{derived, Config, ConfigError};
 
 /// Solid fraction of the grain cloud (the bench's; random sequential addition jams above).
 const CLOUD_FRACTION: f64 = 0.3;
-
-/// Wall time per LBM step of each stage, ms.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct StageSplitMs {
-    pub lbm: f64,
-    pub mapping: f64,
-    /// Including the Shan–Chen solid force (one pass over the links).
-    pub momentum_exchange: f64,
-    pub dem: f64,
-}
 
 /// What a measurement found and projected.
 #[derive(Debug, Clone, Serialize)]
@@ -47,7 +38,8 @@ pub struct Measurement {
     pub grains_placed: usize,
     /// Measured wall time per step with `grains_placed` grains, ms.
     pub measured_ms_per_step: f64,
-    pub split_ms: StageSplitMs,
+    /// Wall time per LBM step of each stage, ms.
+    pub split_ms: Split,
     /// Per step at the scenario's grain count: measured + grain stages × (grains/placed − 1), ms.
     pub ms_per_step: f64,
     /// LBM steps of the run: shaking plus equilibration.
@@ -153,14 +145,9 @@ fn measure_with<L: Lattice, T: Real>(cfg: &Config, steps: usize) -> Result<Measu
     let (dem, placed) = cloud(cfg, d.dt_dem_s, gravity)?;
     let (mut sys, _) = setup::coupled::<L, T>(cfg, &units, &fs, pot, dem, gravity)?;
     let t = quicksand_coupling::bench::timed_steps(&mut sys, steps)?;
-    let split = StageSplitMs {
-        lbm: t.lbm,
-        mapping: t.mapping,
-        momentum_exchange: t.momentum_exchange,
-        dem: t.dem,
-    };
+    let split = t;
     let measured = t.ms_per_step;
-    let grain_stages = split.mapping + split.momentum_exchange + split.dem;
+    let grain_stages = split.grain_stages();
     let scale = cfg.grains.count as f64 / placed as f64;
     let ms_per_step = measured + grain_stages * (scale - 1.0);
     let eq = cfg.run.equilibration_steps as u64;
