@@ -393,14 +393,21 @@ impl FluidGrainCoupling {
             rho_ref: self.params.reference_density.unwrap_or(0.0),
             psi_ref,
         };
-        let hook = link_pass::ExchangeHook { params: lp };
+        // With solids at the constant ψ(ρ_w) the Shan–Chen solid force is summed in the
+        // same pass, row by row once the row's ψ is known; neutral wetting (ψ of the
+        // solids from the whole pass) takes a pass of its own below.
+        let fused_sc = sc.filter(|s| s.rho_wall >= 0.0).map(|s| s.g);
+        let hook = link_pass::ExchangeHook {
+            params: lp,
+            shan_chen_g: fused_sc,
+        };
         let planes = book_staging(fluid, times, |f| f.prepare_with(&hook));
         timed(&mut times.momentum_exchange, || {
             self.links.clear();
             self.links.resize(self.len(), link_pass::Acc::default());
             link_pass::reduce(&planes, &mut self.links);
         });
-        if let Some(s) = sc {
+        if let (Some(s), None) = (sc, fused_sc) {
             timed(&mut times.momentum_exchange, || {
                 let inp = link_pass::ShanChenInput {
                     grid: fluid.grid(),

@@ -17,7 +17,7 @@
 
 use rayon::prelude::*;
 
-use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook};
+use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::{Grid, Lattice, Real};
 
@@ -111,6 +111,10 @@ fn grain_of(owner: &[u32], s: usize, lp: &LinkParams) -> Option<usize> {
 /// planes added in plane order ([`reduce`]).
 pub(crate) struct ExchangeHook {
     pub params: LinkParams,
+    /// Shan–Chen G when the solid force is summed here too, row by row once the row's ψ
+    /// is known ([`LinkHook::row_psi`]: solids at the constant ψ(ρ_w)); None when it
+    /// takes its own pass ([`shan_chen`]) or there is no Shan–Chen.
+    pub shan_chen_g: Option<f64>,
 }
 
 impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
@@ -152,6 +156,42 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         }
         acc.drag[0] += dr[0];
         acc.drag[1] += dr[1];
+    }
+
+    fn row_psi(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, row: &PsiRow<'_>) {
+        let Some(g_sc) = self.shan_chen_g else {
+            return;
+        };
+        let lp = &self.params;
+        let g = row.grid;
+        let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
+        let (y, z) = (row.y, row.z);
+        for x in 0..g.nx {
+            let id = g.idx(x, y, z);
+            let mut m = row.links[id];
+            if m == 0 {
+                continue;
+            }
+            let px = row.psi[x] - lp.psi_ref;
+            while m != 0 {
+                let j = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let i = L::OPP[j];
+                let s = g.neighbor(x, y, z, L::E[i]);
+                let Some(p) = grain_of(row.owner, s, lp) else {
+                    continue;
+                };
+                let acc = acc_of(plane, slot, p);
+                let body = &row.bodies[lp.first as usize + p];
+                let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
+                let fl = shan_chen_solid::link_force::<L>(g_sc, px, row.psi_wall, i);
+                let t = cross(r, fl);
+                for c in 0..3 {
+                    acc.sc_force[c] += fl[c];
+                    acc.sc_torque[c] += t[c];
+                }
+            }
+        }
     }
 
     fn end_plane(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc) {

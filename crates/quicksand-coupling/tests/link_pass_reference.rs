@@ -2,14 +2,16 @@
 //! pass over the boundary links, plane by plane. Invariant: it equals, to round-off, the
 //! per-grain reference sums (`momentum_exchange::collect_boundary` + `force_torque`,
 //! `shan_chen_solid::force_torque`) — for moving, spinning grains, one across a periodic
-//! seam, two close enough to share fluid nodes, with Shan–Chen and a non-uniform fluid.
+//! seam, two close enough to share fluid nodes, with Shan–Chen and a non-uniform fluid;
+//! with wetting solids (ψ(ρ_w), the solid force summed in the staging pass) and with
+//! neutral wetting (virtual-wall ψ, the solid force in a pass of its own).
 
 use quicksand_coupling::momentum_exchange::{collect_boundary, force_torque, MomentumRule};
 use quicksand_coupling::{shan_chen_solid, CouplingParams, FluidGrainCoupling, GrainLu};
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 
-fn check(rule: MomentumRule) {
+fn check(rule: MomentumRule, rho_wall: f64) {
     let n = 24;
     let sc = ShanChen {
         g: -5.2,
@@ -17,7 +19,7 @@ fn check(rule: MomentumRule) {
             psi0: 1.0,
             rho0: 1.0,
         },
-        rho_wall: 1.5,
+        rho_wall,
     };
     let mut fluid = Fluid::<D3Q15, f64>::new(
         Grid::new(n, n, n),
@@ -126,6 +128,8 @@ fn check(rule: MomentumRule) {
 
 #[test]
 fn the_link_pass_matches_the_per_grain_sums() {
-    check(MomentumRule::Ladd);
-    check(MomentumRule::GalileanInvariant);
+    for rho_wall in [1.5, -1.0] {
+        check(MomentumRule::Ladd, rho_wall);
+        check(MomentumRule::GalileanInvariant, rho_wall);
+    }
 }

@@ -511,8 +511,15 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 accel,
             };
             let psi_of = |r| pot.psi(r, g);
-            let planes =
-                stream_collide::psi_pass::<L, T, _, H>(&inp, psi, psi_of, psi_wall, staging, hook);
+            let planes = stream_collide::psi_pass::<L, T, _, H>(
+                &inp,
+                psi,
+                psi_of,
+                psi_wall,
+                staging,
+                hook,
+                s.rho_wall >= 0.0,
+            );
             if s.rho_wall < 0.0 {
                 stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall);
             }

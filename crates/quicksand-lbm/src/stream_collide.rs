@@ -13,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{source_rows, stage_row, LinkHook, NoHook, Staging};
+use crate::boundary::bounce_back::{source_rows, stage_row, LinkHook, NoHook, PsiRow, Staging};
 
 use crate::boundary::FLUID;
 use crate::collision::avx512;
@@ -502,6 +502,7 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
     psi_wall: f64,
     staging: &Staging<'_>,
     hook: &H,
+    wall_psi_constant: bool,
 ) -> Vec<H::Plane> {
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
@@ -568,6 +569,21 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
                             s
                         };
                         plane[local] = psi_of(rho);
+                    }
+                    if wall_psi_constant && inp.row_flagged[grid.row(y, z)] {
+                        let t = Instant::now();
+                        let row = PsiRow {
+                            grid,
+                            y,
+                            z,
+                            links: staging.links,
+                            owner: inp.owner,
+                            bodies: staging.bodies,
+                            psi: &plane[grid.nx * y..grid.nx * (y + 1)],
+                            psi_wall,
+                        };
+                        hook.row_psi(scratch, &mut out, &row);
+                        staged += t.elapsed().as_nanos();
                     }
                 }
                 staging.add_busy_ns(staged as u64);

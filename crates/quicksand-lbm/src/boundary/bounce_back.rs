@@ -105,6 +105,10 @@ pub trait LinkHook<L: Lattice, T: Real>: Sync {
     fn scratch(&self) -> Self::Scratch;
     fn plane(&self) -> Self::Plane;
     fn link(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, link: &LinkAt);
+    /// Called for each row near a solid once its ψ is computed, when the solids' ψ is the
+    /// constant ψ(ρ_w) (Shan–Chen with `rho_wall` ≥ 0; not for neutral wetting, whose
+    /// wall ψ follows from the whole pass).
+    fn row_psi(&self, _scratch: &mut Self::Scratch, _plane: &mut Self::Plane, _row: &PsiRow<'_>) {}
     /// After the plane's last row.
     fn end_plane(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane);
 }
@@ -121,6 +125,21 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for NoHook {
     #[inline(always)]
     fn link(&self, _: &mut (), _: &mut (), _: &LinkAt) {}
     fn end_plane(&self, _: &mut (), _: &mut ()) {}
+}
+
+/// A row near a solid with its ψ just computed ([`LinkHook::row_psi`]).
+pub struct PsiRow<'a> {
+    pub grid: Grid,
+    pub y: usize,
+    pub z: usize,
+    /// Link masks and owners of the whole grid (read-only in the pass).
+    pub links: &'a [u32],
+    pub owner: &'a [u32],
+    pub bodies: &'a [BodyMotion],
+    /// ψ of the row's nodes, x = 0..nx.
+    pub psi: &'a [f64],
+    /// ψ of every solid node.
+    pub psi_wall: f64,
 }
 
 /// One bounce-back link as staged: fluid node `node`, the direction `dir` along which
