@@ -166,7 +166,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
 }
 
 /// What the coupling fraction measures (both benches' `why`).
-const COUPLING_WHY: &str = "coupling_fraction = (bounce_back + mapping + momentum_exchange + dem) / lbm: bounce_back is the staging of the bounce-back links (twice per step) with the momentum exchange summed in it, momentum_exchange the Shan-Chen solid force and the force assembly, lbm the fluid passes without the staging; target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)";
+const COUPLING_WHY: &str = "coupling_fraction = (bounce_back + mapping + momentum_exchange + dem) / lbm: bounce_back is the staging of the bounce-back links (twice per step) with the momentum exchange summed in it (and the Shan-Chen solid force with wetting grains), momentum_exchange the force assembly (and the Shan-Chen pass for neutral wetting), lbm the fluid passes without the staging; target <= 0.5 (SPEC §7: the coupled step should cost little more than the fluid step)";
 
 /// Milliseconds per LBM step: the wall time and the stages of [`CoupledSystem::times`]
 /// (see [`crate::timing::StageTimes`]).

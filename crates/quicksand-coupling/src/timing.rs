@@ -8,13 +8,13 @@ pub struct StageTimes {
     /// The fluid passes (stream–collide, ψ) less the bounce-back staging in them.
     pub lbm: f64,
     /// Staging the bounce-back links, both stagings of the step, with the momentum
-    /// exchange summed in the first (the rows' time inside the fluid passes over the
-    /// thread count).
+    /// exchange summed in the first and, for wetting grains, the Shan–Chen solid force
+    /// (the rows' time inside the fluid passes over the thread count).
     pub bounce_back: f64,
     /// Ownership map, covered and uncovered nodes.
     pub mapping: f64,
-    /// The Shan–Chen solid force on every grain (`link_pass::shan_chen`) and the force
-    /// assembly (the momentum exchange itself is summed in the staging, `bounce_back`).
+    /// The force assembly and, for neutral wetting, the Shan–Chen solid force's own pass
+    /// (`link_pass::shan_chen`); the rest is summed in the staging (`bounce_back`).
     pub momentum_exchange: f64,
     /// DEM sub-steps (and the unit conversions around them).
     pub dem: f64,
