@@ -5,11 +5,13 @@
 //! populations `dst` (time t + 1). The interior of every row goes by chunks of W nodes:
 //! contiguous loads per direction, the collision in vector registers, contiguous
 //! stores; the two periodic ends of every row take the per-node path. Halfway
-//! bounce-back needs no branch here: its returned populations are staged beforehand in
-//! the solid source slots that the links pull from (`boundary::bounce_back::stage`), so
-//! only solid lanes (which keep their populations) are special. Kernels are free functions over slices; planes run in parallel with
-//! rayon, each node written by exactly one task, so results do not depend on the
-//! thread count.
+//! bounce-back needs no branch here: its returned populations are staged in the solid
+//! source slots that the links pull from (`boundary::bounce_back::stage_row`), row by row
+//! just before the row's pull (by the ψ pass, and by the step itself when the bodies'
+//! motions changed), so only solid lanes are special: they are not stored (a solid node's
+//! populations are not state). Kernels are free functions over slices; planes run in
+//! parallel with rayon, each node written by exactly one task, so results do not depend
+//! on the thread count.
 
 use rayon::prelude::*;
 
