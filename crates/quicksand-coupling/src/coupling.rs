@@ -396,7 +396,7 @@ impl FluidGrainCoupling {
         // With solids at the constant ψ(ρ_w) the Shan–Chen solid force is summed in the
         // same pass, row by row once the row's ψ is known; neutral wetting (ψ of the
         // solids from the whole pass) takes a pass of its own below.
-        let fused_sc = sc.filter(|s| s.rho_wall >= 0.0).map(|s| s.g);
+        let fused_sc = sc.filter(|s| s.wall_psi_is_constant()).map(|s| s.g);
         let hook = link_pass::ExchangeHook {
             params: lp,
             shan_chen_g: fused_sc,

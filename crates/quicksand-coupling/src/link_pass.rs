@@ -19,6 +19,7 @@ use rayon::prelude::*;
 
 use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
+use quicksand_lbm::prefetch::prefetch_lines;
 use quicksand_lbm::{Grid, Lattice, Real};
 
 use crate::momentum_exchange::{
@@ -98,11 +99,58 @@ fn acc_of<'a>(plane: &'a mut PlaneAcc, slot: &mut [u32], p: usize) -> &'a mut Ac
     &mut plane.accs[slot[p] as usize].1
 }
 
-/// The grain (index from `first`) owning solid node `s`, if it is one of ours.
+impl LinkParams {
+    /// The grain (index from `first`) that is body `b`, if it is one of ours.
+    #[inline(always)]
+    fn grain(&self, b: u32) -> Option<usize> {
+        (b >= self.first && ((b - self.first) as usize) < self.count)
+            .then(|| (b - self.first) as usize)
+    }
+}
+
+/// The Shan–Chen solid force of the links of row (y, z) into `plane`: ψ of fluid node x
+/// of the row from `psi_x(x)`, of solid node s from `psi_s(s)`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn grain_of(owner: &[u32], s: usize, lp: &LinkParams) -> Option<usize> {
-    let b = owner[s];
-    (b >= lp.first && ((b - lp.first) as usize) < lp.count).then(|| (b - lp.first) as usize)
+fn shan_chen_row<L: Lattice>(
+    lp: &LinkParams,
+    g_sc: f64,
+    grid: Grid,
+    (y, z): (usize, usize),
+    links: &[u32],
+    owner: &[u32],
+    bodies: &[BodyMotion],
+    psi_x: impl Fn(usize) -> f64,
+    psi_s: impl Fn(usize) -> f64,
+    slot: &mut [u32],
+    plane: &mut PlaneAcc,
+) {
+    let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
+    for x in 0..grid.nx {
+        let mut m = links[grid.idx(x, y, z)];
+        if m == 0 {
+            continue;
+        }
+        let px = psi_x(x) - lp.psi_ref;
+        while m != 0 {
+            let j = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let i = L::OPP[j];
+            let s = grid.neighbor(x, y, z, L::E[i]);
+            let Some(p) = lp.grain(owner[s]) else {
+                continue;
+            };
+            let acc = acc_of(plane, slot, p);
+            let body = &bodies[lp.first as usize + p];
+            let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
+            let fl = shan_chen_solid::link_force::<L>(g_sc, px, psi_s(s), i);
+            let t = cross(r, fl);
+            for c in 0..3 {
+                acc.sc_force[c] += fl[c];
+                acc.sc_torque[c] += t[c];
+            }
+        }
+    }
 }
 
 /// The momentum exchange (force, torque, Ladd drag) of every grain, summed by the fluid's
@@ -132,11 +180,10 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     #[inline(always)]
     fn link(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, l: &LinkAt) {
         let lp = &self.params;
-        let b = l.body;
-        if b < lp.first || (b - lp.first) as usize >= lp.count {
+        let Some(p) = lp.grain(l.body) else {
             return;
-        }
-        let acc = acc_of(plane, slot, (b - lp.first) as usize);
+        };
+        let acc = acc_of(plane, slot, p);
         // The link towards the solid: direction i = dir̄, the population f*_i(x) = f_out.
         let i = L::OPP[l.dir];
         let (dp, dr) = link_terms_at::<L>(
@@ -162,36 +209,19 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         let Some(g_sc) = self.shan_chen_g else {
             return;
         };
-        let lp = &self.params;
-        let g = row.grid;
-        let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
-        let (y, z) = (row.y, row.z);
-        for x in 0..g.nx {
-            let id = g.idx(x, y, z);
-            let mut m = row.links[id];
-            if m == 0 {
-                continue;
-            }
-            let px = row.psi[x] - lp.psi_ref;
-            while m != 0 {
-                let j = m.trailing_zeros() as usize;
-                m &= m - 1;
-                let i = L::OPP[j];
-                let s = g.neighbor(x, y, z, L::E[i]);
-                let Some(p) = grain_of(row.owner, s, lp) else {
-                    continue;
-                };
-                let acc = acc_of(plane, slot, p);
-                let body = &row.bodies[lp.first as usize + p];
-                let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                let fl = shan_chen_solid::link_force::<L>(g_sc, px, row.psi_wall, i);
-                let t = cross(r, fl);
-                for c in 0..3 {
-                    acc.sc_force[c] += fl[c];
-                    acc.sc_torque[c] += t[c];
-                }
-            }
-        }
+        shan_chen_row::<L>(
+            &self.params,
+            g_sc,
+            row.grid,
+            (row.y, row.z),
+            row.links,
+            row.owner,
+            row.bodies,
+            |x| row.psi[x],
+            |_| row.psi_wall,
+            slot,
+            plane,
+        );
     }
 
     fn end_plane(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc) {
@@ -211,37 +241,24 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
             || vec![u32::MAX; lp.count],
             |slot, z| {
                 let mut plane = PlaneAcc::default();
-                let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
                 for y in 0..g.ny {
                     if y + 1 < g.ny {
                         prefetch_row::<L>(inp, y + 1, z);
                     }
-                    for x in 0..g.nx {
-                        let id = g.idx(x, y, z);
-                        let mut m = inp.links[id];
-                        if m == 0 {
-                            continue;
-                        }
-                        let px = inp.psi[id] - lp.psi_ref;
-                        while m != 0 {
-                            let j = m.trailing_zeros() as usize;
-                            m &= m - 1;
-                            let i = L::OPP[j];
-                            let s = g.neighbor(x, y, z, L::E[i]);
-                            let Some(p) = grain_of(inp.owner, s, lp) else {
-                                continue;
-                            };
-                            let acc = acc_of(&mut plane, slot, p);
-                            let body = &inp.bodies[lp.first as usize + p];
-                            let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                            let fl = shan_chen_solid::link_force::<L>(inp.g, px, inp.psi[s], i);
-                            let t = cross(r, fl);
-                            for c in 0..3 {
-                                acc.sc_force[c] += fl[c];
-                                acc.sc_torque[c] += t[c];
-                            }
-                        }
-                    }
+                    let base = g.idx(0, y, z);
+                    shan_chen_row::<L>(
+                        lp,
+                        inp.g,
+                        g,
+                        (y, z),
+                        inp.links,
+                        inp.owner,
+                        inp.bodies,
+                        |x| inp.psi[base + x],
+                        |s| inp.psi[s],
+                        slot,
+                        &mut plane,
+                    );
                 }
                 for (p, _) in &plane.accs {
                     slot[*p as usize] = u32::MAX;
@@ -266,25 +283,12 @@ pub(crate) fn reduce(planes: &[PlaneAcc], out: &mut [Acc]) {
 /// of these short streams waits on memory.
 #[inline(always)]
 fn prefetch_row<L: Lattice>(inp: &ShanChenInput<'_>, y: usize, z: usize) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        fn lines<V>(v: &[V], start: usize, len: usize) {
-            let step = (64 / std::mem::size_of::<V>()).max(1);
-            let mut k = 0;
-            while k < len {
-                // SAFETY: a prefetch does not access memory; the address is in bounds.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(v.as_ptr().add(start + k).cast::<i8>()) };
-                k += step;
-            }
-        }
-        let g = inp.grid;
-        lines(inp.links, g.idx(0, y, z), g.nx);
-        for i in 0..L::Q {
-            let e = L::E[i];
-            let row = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
-            lines(inp.owner, row, g.nx);
-            lines(inp.psi, row, g.nx);
-        }
+    let g = inp.grid;
+    prefetch_lines(inp.links.as_ptr().wrapping_add(g.idx(0, y, z)), g.nx);
+    for i in 0..L::Q {
+        let e = L::E[i];
+        let row = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
+        prefetch_lines(inp.owner.as_ptr().wrapping_add(row), g.nx);
+        prefetch_lines(inp.psi.as_ptr().wrapping_add(row), g.nx);
     }
 }

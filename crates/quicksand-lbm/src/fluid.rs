@@ -28,6 +28,14 @@ pub struct ShanChen {
     pub rho_wall: f64,
 }
 
+impl ShanChen {
+    /// Whether every solid node carries the same ψ(ρ_w) (`rho_wall` ≥ 0); with neutral
+    /// wetting the solids' ψ follows from their fluid neighbours.
+    pub fn wall_psi_is_constant(&self) -> bool {
+        self.rho_wall >= 0.0
+    }
+}
+
 /// Fluid parameters, immutable during a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluidParams {
@@ -494,10 +502,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         let g = sc.map(|s| s.g).unwrap_or(0.0);
         if let Some(s) = sc {
             let pot = s.potential;
-            let psi_wall = if s.rho_wall < 0.0 {
-                0.0
-            } else {
+            let constant = s.wall_psi_is_constant();
+            let psi_wall = if constant {
                 pot.psi(s.rho_wall, g)
+            } else {
+                0.0
             };
             let inp = StepInput {
                 grid,
@@ -512,15 +521,9 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             };
             let psi_of = |r| pot.psi(r, g);
             let planes = stream_collide::psi_pass::<L, T, _, H>(
-                &inp,
-                psi,
-                psi_of,
-                psi_wall,
-                staging,
-                hook,
-                s.rho_wall >= 0.0,
+                &inp, psi, psi_of, psi_wall, staging, hook, constant,
             );
-            if s.rho_wall < 0.0 {
+            if !constant {
                 stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall);
             }
             planes

@@ -18,6 +18,7 @@ pub mod forcing;
 pub mod grid;
 pub mod lattice;
 pub mod multiphase;
+pub mod prefetch;
 pub mod real;
 mod stream_collide;
 pub mod units;

@@ -13,6 +13,7 @@ use super::moving_wall::ladd_term;
 use super::BodyMotion;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
+use crate::prefetch::prefetch_lines;
 use crate::real::Real;
 use crate::stream_collide::{Pops, SyncPtr};
 
@@ -162,7 +163,7 @@ pub struct LinkAt {
 
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
 /// fluid node x next to a solid and each of its links i (source s = x − e_i solid, bit i
-/// of `links[x]`), writes [`bounced`] — f*_ī(x) plus the moving-wall term of the body
+/// of `links[x]`), writes f*_ī(x) plus the moving-wall term of the body
 /// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
 /// ρ(x) = Σ_k f*_k(x) (summed in k order) goes to `near_rho[x]`, for the momentum
 /// exchange; with `rho_known` (a restaging after the bodies' motions changed, the
@@ -263,14 +264,20 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             let b = owner[si - i * n];
             let body = &st.bodies[b as usize];
             let f_out = column(L::OPP[i]);
-            let v = if H::ACTIVE {
-                let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
-                let lever = body.lever(link_point::<L>([x, y, z], i), dims);
-                let wall_velocity = if moving {
-                    body.velocity_with_lever(lever)
-                } else {
-                    [0.0; 3]
-                };
+            // f*_ī(x) plus, for a moving body, the moving-wall term at the link midpoint
+            // (the lever is needed there only for a spinning body, or by the hook).
+            let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
+            let lever = if H::ACTIVE || body.omega != [0.0; 3] {
+                body.lever(link_point::<L>([x, y, z], i), dims)
+            } else {
+                [0.0; 3]
+            };
+            let wall_velocity = if moving {
+                body.velocity_with_lever(lever)
+            } else {
+                [0.0; 3]
+            };
+            if H::ACTIVE {
                 let link = LinkAt {
                     node: [x, y, z],
                     dir: i,
@@ -282,13 +289,11 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                     moving,
                 };
                 hook.link(scratch, plane, &link);
-                if moving {
-                    f_out + ladd_term::<L>(i, rho, wall_velocity)
-                } else {
-                    f_out
-                }
+            }
+            let v = if moving {
+                f_out + ladd_term::<L>(i, rho, wall_velocity)
             } else {
-                bounced::<L>(grid, f_out, rho, body, [x, y, z], i)
+                f_out
             };
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
@@ -315,51 +320,11 @@ fn prefetch_row<L: Lattice, T: Real>(
     y: usize,
     z: usize,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let n = grid.n();
-        let base = grid.idx(0, y, z);
-        let line = 64 / std::mem::size_of::<T>();
-        let rows = source_rows::<L>(grid, y, z);
-        for i in 0..L::Q {
-            let mut x = 0;
-            while x < grid.nx {
-                // SAFETY: a prefetch does not access memory; the addresses are in bounds.
-                unsafe {
-                    _mm_prefetch::<_MM_HINT_T0>(pops.ptr().add(i * n + base + x).cast::<i8>());
-                }
-                x += line;
-            }
-            let o = rows[i] - i * n;
-            let mut x = 0;
-            while x < grid.nx {
-                // SAFETY: as above.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(owner.as_ptr().add(o + x).cast::<i8>()) };
-                x += 16;
-            }
-        }
+    let n = grid.n();
+    let base = grid.idx(0, y, z);
+    let rows = source_rows::<L>(grid, y, z);
+    for i in 0..L::Q {
+        prefetch_lines(pops.ptr().wrapping_add(i * n + base), grid.nx);
+        prefetch_lines(owner.as_ptr().wrapping_add(rows[i] - i * n), grid.nx);
     }
-}
-
-/// The population that halfway bounce-back returns into fluid node `at` along direction
-/// i, whose source node belongs to `body`: f*_ī(x) plus the moving-wall term at the link
-/// midpoint. `f_out` is f*_ī(x) and `rho` the node's density Σ f*(x).
-#[inline(always)]
-pub(crate) fn bounced<L: Lattice>(
-    grid: &Grid,
-    f_out: f64,
-    rho: f64,
-    body: &BodyMotion,
-    at: [usize; 3],
-    i: usize,
-) -> f64 {
-    let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
-    let mut v = f_out;
-    if moving {
-        let p = link_point::<L>(at, i);
-        let ub = body.velocity_at(p, [grid.nx as f64, grid.ny as f64, grid.nz as f64]);
-        v += ladd_term::<L>(i, rho, ub);
-    }
-    v
 }
