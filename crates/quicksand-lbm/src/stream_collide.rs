@@ -497,10 +497,17 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 /// ([`stage_row`]), whose slots only that row pulls: the staging's reads and writes are
 /// the lines the row's pull is about to load.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHook<L, T>>(
+pub(crate) fn psi_pass<
+    L: Lattice,
+    T: Real,
+    P: Fn(f64) -> f64 + Sync,
+    PL: Fn(&[f64; W]) -> [f64; W] + Sync,
+    H: LinkHook<L, T>,
+>(
     inp: &StepInput<'_, T>,
     psi: &mut [f64],
     psi_of: P,
+    psi_lanes: PL,
     psi_wall: f64,
     staging: &Staging<'_>,
     hook: &H,
@@ -515,7 +522,7 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
             |scratch, (z, plane)| {
                 let mut out = hook.plane();
                 let mut staged = 0u128;
-                let mut rho_row = vec![0.0f64; grid.nx];
+                let mut psi_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
@@ -530,9 +537,10 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
                     }
                     let src_row = source_rows::<L>(&grid, y, z);
                     let row = grid.idx(0, y, z);
-                    // Densities of the row's interior by chunks of W (contiguous loads, the same
-                    // additions in the same order as one node at a time), the ends one by one
-                    // below; bounce-back links pull the values staged in the solid slots.
+                    // Densities and ψ of the row's interior by chunks of W (contiguous loads, the
+                    // same additions in the same order as one node at a time; ψ across the
+                    // lanes), the ends one by one below; bounce-back links pull the values
+                    // staged in the solid slots. Solid nodes' values are replaced below.
                     if chunked {
                         let mut next = 1;
                         while next < grid.nx - 1 {
@@ -548,7 +556,7 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
                                     acc[l] += s[l].to_f64();
                                 }
                             }
-                            rho_row[x0..x0 + W].copy_from_slice(&acc);
+                            psi_row[x0..x0 + W].copy_from_slice(&psi_lanes(&acc));
                         }
                     }
                     for x in 0..grid.nx {
@@ -559,8 +567,8 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
                             plane[local] = psi_wall;
                             continue;
                         }
-                        let rho = if chunked && x > 0 && x + 1 < grid.nx {
-                            rho_row[x]
+                        plane[local] = if chunked && x > 0 && x + 1 < grid.nx {
+                            psi_row[x]
                         } else {
                             let mut s = 0.0;
                             for i in 0..L::Q {
@@ -568,9 +576,8 @@ pub(crate) fn psi_pass<L: Lattice, T: Real, P: Fn(f64) -> f64 + Sync, H: LinkHoo
                                 // SAFETY: a slot this node pulls (`Pops`).
                                 s += unsafe { inp.src.get(at) }.to_f64();
                             }
-                            s
+                            psi_of(s)
                         };
-                        plane[local] = psi_of(rho);
                     }
                     if wall_psi_constant && inp.row_flagged[grid.row(y, z)] {
                         let t = Instant::now();

@@ -27,6 +27,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::units::CS2;
+use super::expm1::{exp_m1, exp_m1_lanes};
 
 /// A parameter of a [`Potential`] (or the coupling strength G) outside its allowed range, or a
 /// density where an EOS-based ψ is not real.
@@ -397,7 +398,7 @@ impl Potential {
     pub fn psi_squared(&self, rho: f64, g: f64) -> f64 {
         match *self {
             Self::Exponential { psi0, rho0 } => {
-                let s = psi0 * (-(-rho / rho0).exp_m1());
+                let s = psi0 * (-exp_m1(-rho / rho0));
                 s * s
             }
             _ => 2.0 * (self.p_eos(rho) - CS2 * rho) / (g * CS2),
@@ -412,8 +413,28 @@ impl Potential {
     #[inline]
     pub fn psi(&self, rho: f64, g: f64) -> f64 {
         match *self {
-            Self::Exponential { psi0, rho0 } => -psi0 * (-rho / rho0).exp_m1(),
+            Self::Exponential { psi0, rho0 } => -psi0 * exp_m1(-rho / rho0),
             _ => self.psi_squared(rho, g).sqrt(),
+        }
+    }
+
+    /// [`Potential::psi`] of `N` densities at once (the exponential form across vector
+    /// lanes: [`super::expm1`]).
+    #[inline]
+    pub fn psi_lanes<const N: usize>(&self, rho: &[f64; N], g: f64) -> [f64; N] {
+        match *self {
+            Self::Exponential { psi0, rho0 } => {
+                let mut t = [0.0; N];
+                for l in 0..N {
+                    t[l] = -rho[l] / rho0;
+                }
+                let mut out = exp_m1_lanes(&t);
+                for v in out.iter_mut() {
+                    *v *= -psi0;
+                }
+                out
+            }
+            _ => rho.map(|r| self.psi(r, g)),
         }
     }
 

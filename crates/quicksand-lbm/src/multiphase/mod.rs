@@ -3,3 +3,4 @@
 
 pub mod coexistence;
 pub mod eos;
+pub mod expm1;
