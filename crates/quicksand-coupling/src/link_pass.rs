@@ -7,8 +7,12 @@
 //! memory order, plane by plane in parallel, each link's contributions going to the grain
 //! that owns its solid node. The momentum exchange rides in the fluid's first staging of
 //! the step ([`ExchangeHook`], run on each row just after the row is staged, when its
-//! populations and densities are in cache); the Shan–Chen force, which needs the ψ that
-//! pass produces, takes a second, lighter pass ([`shan_chen`]). Each plane sums into its
+//! populations and densities are in cache). The Shan–Chen force needs the ψ that pass
+//! produces: when the solids sit at the constant ψ(ρ_w) the hook sums each link's
+//! geometric part (w_i e_i and r × w_i e_i) per node and grain as it stages, and
+//! multiplies by G (ψ_x − ψ_ref) ψ_w once the row's ψ is known ([`LinkHook::row_psi`]);
+//! neutral wetting, whose solid ψ follows from the whole pass, takes a second, lighter
+//! pass ([`shan_chen`]). Each plane sums into its
 //! own small accumulators (one per grain it touches, nodes in index order, links
 //! ascending); the planes' accumulators are then added grain by grain in plane order
 //! ([`reduce`]). So the result does not depend on the thread count; it differs from the
@@ -165,12 +169,36 @@ pub(crate) struct ExchangeHook {
     pub shan_chen_g: Option<f64>,
 }
 
+/// A fluid node's Shan–Chen sums towards one grain, Σ w_i e_i and Σ r × w_i e_i over its
+/// links (r: lever to the link midpoint), waiting for the node's ψ: the force of the
+/// links is G (ψ_x − ψ_ref) ψ_w times the first, its torque the same factor times the
+/// second ([`ExchangeHook`] with the solid force fused).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ScPending {
+    x: usize,
+    grain: u32,
+    sum: [f64; 3],
+    torque: [f64; 3],
+}
+
+/// [`ExchangeHook`]'s per-thread scratch.
+pub(crate) struct ExchangeScratch {
+    /// Grain → its accumulator in the current plane.
+    slot: Vec<u32>,
+    /// The current row's Shan–Chen sums, one per (node, grain) in link order; the last
+    /// one still open.
+    sc: Vec<ScPending>,
+}
+
 impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
-    type Scratch = Vec<u32>;
+    type Scratch = ExchangeScratch;
     type Plane = PlaneAcc;
 
-    fn scratch(&self) -> Vec<u32> {
-        vec![u32::MAX; self.params.count]
+    fn scratch(&self) -> ExchangeScratch {
+        ExchangeScratch {
+            slot: vec![u32::MAX; self.params.count],
+            sc: Vec::new(),
+        }
     }
 
     fn plane(&self) -> PlaneAcc {
@@ -178,12 +206,12 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     }
 
     #[inline(always)]
-    fn link(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, l: &LinkAt) {
+    fn link(&self, scratch: &mut ExchangeScratch, plane: &mut PlaneAcc, l: &LinkAt) {
         let lp = &self.params;
         let Some(p) = lp.grain(l.body) else {
             return;
         };
-        let acc = acc_of(plane, slot, p);
+        let acc = acc_of(plane, &mut scratch.slot, p);
         // The link towards the solid: direction i = dir̄, the population f*_i(x) = f_out.
         let i = L::OPP[l.dir];
         let (dp, dr) = link_terms_at::<L>(
@@ -203,30 +231,52 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         }
         acc.drag[0] += dr[0];
         acc.drag[1] += dr[1];
+        if self.shan_chen_g.is_some() {
+            // The Shan–Chen force G ψ_x w_i ψ_w e_i of this link (shan_chen_solid::
+            // link_force), with ψ_x to come: its geometric part, summed per node and grain.
+            let x = l.node[0];
+            let open = scratch
+                .sc
+                .last()
+                .is_some_and(|e| e.x == x && e.grain == p as u32);
+            if !open {
+                scratch.sc.push(ScPending {
+                    x,
+                    grain: p as u32,
+                    sum: [0.0; 3],
+                    torque: [0.0; 3],
+                });
+            }
+            let e = scratch.sc.last_mut().expect("just pushed");
+            let we = L::EF[i].map(|c| L::W[i] * c);
+            let tw = cross(l.lever, we);
+            for c in 0..3 {
+                e.sum[c] += we[c];
+                e.torque[c] += tw[c];
+            }
+        }
     }
 
-    fn row_psi(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc, row: &PsiRow<'_>) {
+    fn row_psi(&self, scratch: &mut ExchangeScratch, plane: &mut PlaneAcc, row: &PsiRow<'_>) {
         let Some(g_sc) = self.shan_chen_g else {
             return;
         };
-        shan_chen_row::<L>(
-            &self.params,
-            g_sc,
-            row.grid,
-            (row.y, row.z),
-            row.links,
-            row.owner,
-            row.bodies,
-            |x| row.psi[x],
-            |_| row.psi_wall,
-            slot,
-            plane,
-        );
+        let k0 = g_sc * row.psi_wall;
+        for e in scratch.sc.drain(..) {
+            let k = k0 * (row.psi[e.x] - self.params.psi_ref);
+            let acc = acc_of(plane, &mut scratch.slot, e.grain as usize);
+            for c in 0..3 {
+                acc.sc_force[c] += k * e.sum[c];
+                acc.sc_torque[c] += k * e.torque[c];
+            }
+        }
     }
 
-    fn end_plane(&self, slot: &mut Vec<u32>, plane: &mut PlaneAcc) {
+    fn end_plane(&self, scratch: &mut ExchangeScratch, plane: &mut PlaneAcc) {
+        debug_assert!(scratch.sc.is_empty(), "row_psi takes every row's sums");
+        scratch.sc.clear();
         for (p, _) in &plane.accs {
-            slot[*p as usize] = u32::MAX;
+            scratch.slot[*p as usize] = u32::MAX;
         }
     }
 }

@@ -26,8 +26,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::units::CS2;
 use super::expm1::{exp_m1, exp_m1_lanes};
+use crate::units::CS2;
 
 /// A parameter of a [`Potential`] (or the coupling strength G) outside its allowed range, or a
 /// density where an EOS-based ψ is not real.

@@ -13,8 +13,10 @@
 //! density below −709 ρ0); NaN stays NaN. Measured against the C library in the tests
 //! below: within 2 ulp on [−45, 709].
 
-const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1; // 0x3fe62e42fee00000
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10; // 0x3dea39ef35793c76
+/// ln 2 to 32 bits (6.93147180369123816490e-1): k · LN2_HI is exact for |k| < 2²⁰.
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+/// ln 2 − LN2_HI (1.90821492927058770002e-10).
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
 /// 1.5 · 2⁵²: adding and subtracting it rounds |t| < 2⁵¹ to the nearest integer.
 const ROUND: f64 = 6_755_399_441_055_744.0;
