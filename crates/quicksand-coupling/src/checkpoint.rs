@@ -152,7 +152,7 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         }
         let c = &mut self.coupling;
         c.map.first_body = first_body;
-        c.map.owned = nodes;
+        c.map.set_owned(nodes);
         c.links = vec![Default::default(); n];
         c.exchange = exchange;
         c.shan_chen = shan_chen;

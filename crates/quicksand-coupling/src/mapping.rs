@@ -87,6 +87,39 @@ pub struct OwnershipMap {
     pub(crate) owned: Vec<Vec<usize>>,
     released: Vec<(usize, usize)>,
     taken: Vec<bool>,
+    /// Per grain, from its last full visit when every node inside was its own: the
+    /// centre then and the distance from the sphere to the nearest node of its box
+    /// ([`surface_margin`]). Until the grain has moved that far no node can change
+    /// sides, and no other grain can free a node inside it, so its visit is skipped.
+    settled: Vec<Option<([f64; 3], f64)>>,
+}
+
+/// The smallest distance | |x − c| − R | from the surface of grain `g` to a node of its
+/// bounding box (nodes outside the box are at least 1 from the sphere), at most ½.
+pub fn surface_margin(g: &GrainLu) -> f64 {
+    let b = NodeBox::of_sphere(g);
+    let mut m = 0.5f64;
+    for k in b.lo[2]..=b.hi[2] {
+        let dz = k as f64 - g.center[2];
+        for j in b.lo[1]..=b.hi[1] {
+            let dy = j as f64 - g.center[1];
+            for i in b.lo[0]..=b.hi[0] {
+                let dx = i as f64 - g.center[0];
+                m = m.min(((dx * dx + dy * dy + dz * dz).sqrt() - g.radius).abs());
+            }
+        }
+    }
+    m
+}
+
+/// Whether `g` can skip its visit: it has moved less than its margin since a full
+/// visit that left it every node inside (`settled`). The margin is shortened by 1e-9
+/// lattice units for the round-off of the squared-distance test ([`inside`]).
+fn unchanged(settled: &Option<([f64; 3], f64)>, g: &GrainLu) -> bool {
+    settled.is_some_and(|(c0, m)| {
+        let d2: f64 = (0..3).map(|a| (g.center[a] - c0[a]).powi(2)).sum();
+        d2.sqrt() < m - 1e-9
+    })
 }
 
 impl OwnershipMap {
@@ -97,7 +130,15 @@ impl OwnershipMap {
             owned: vec![Vec::new(); grains],
             released: Vec::new(),
             taken: Vec::new(),
+            settled: vec![None; grains],
         }
+    }
+
+    /// Replaces the owned node lists (a restored checkpoint); every grain is visited in
+    /// full at the next update.
+    pub(crate) fn set_owned(&mut self, owned: Vec<Vec<usize>>) {
+        self.settled = vec![None; owned.len()];
+        self.owned = owned;
     }
 
     /// Body id of grain `p`.
@@ -110,6 +151,12 @@ impl OwnershipMap {
     #[inline]
     pub fn owned(&self, p: usize) -> &[usize] {
         &self.owned[p]
+    }
+
+    /// Records grain `p`'s visit: settled when it owns every one of the `inside` nodes
+    /// inside it (none held by another body).
+    fn settle(&mut self, p: usize, grains: &[GrainLu], inside: usize, margin: f64) {
+        self.settled[p] = (self.owned[p].len() == inside).then_some((grains[p].center, margin));
     }
 
     /// Checks that no grain is wider than the box (a node would be visited twice).
@@ -158,6 +205,13 @@ impl OwnershipMap {
         // kept exactly when `for_each_inside` at the new position visits it: its image in
         // the new bounding box, with the same offset formula.
         let dims = [grid.nx as i64, grid.ny as i64, grid.nz as i64];
+        assert_eq!(self.settled.len(), grains.len());
+        let skip: Vec<bool> = self
+            .settled
+            .iter()
+            .zip(grains)
+            .map(|(s, g)| unchanged(s, g))
+            .collect();
         let released: Vec<Vec<usize>> = {
             let owner = fluid.owner();
             self.owned
@@ -165,9 +219,12 @@ impl OwnershipMap {
                 .zip(grains)
                 .enumerate()
                 .map(|(p, (owned, g))| {
+                    let mut out = Vec::new();
+                    if skip[p] {
+                        return out;
+                    }
                     let r2 = g.radius * g.radius;
                     let b = NodeBox::of_sphere(g);
-                    let mut out = Vec::new();
                     for &id in owned {
                         debug_assert_eq!(owner[id], body(p));
                         let c = grid.coords(id);
@@ -198,16 +255,22 @@ impl OwnershipMap {
         self.taken.resize(self.released.len(), false);
         // Each grain's nodes inside, in visiting order: those it owns and the free ones
         // (their positions in `free`); nodes of other grains are skipped.
-        let free: Vec<Vec<usize>> = {
+        // With the number of nodes inside and the surface margin of each visited grain.
+        let free: Vec<(Vec<usize>, usize, f64)> = {
             let owner = fluid.owner();
             self.owned
                 .par_iter_mut()
                 .zip(grains)
                 .enumerate()
                 .map(|(p, (owned, g))| {
-                    owned.clear();
                     let mut free = Vec::new();
+                    if skip[p] {
+                        return (free, 0, 0.0);
+                    }
+                    owned.clear();
+                    let mut inside = 0;
                     for_each_inside(&grid, g, |id, _| {
+                        inside += 1;
                         let o = owner[id];
                         if o == body(p) {
                             owned.push(id);
@@ -216,7 +279,7 @@ impl OwnershipMap {
                             owned.push(id);
                         }
                     });
-                    free
+                    (free, inside, surface_margin(g))
                 })
                 .collect()
         };
@@ -224,8 +287,12 @@ impl OwnershipMap {
         // dropped from this grain's list.
         let mut changes = MapChanges::default();
         let mut claims = Vec::new();
-        for (p, free) in free.iter().enumerate() {
+        for (p, (free, inside, margin)) in free.iter().enumerate() {
+            if skip[p] {
+                continue;
+            }
             if free.is_empty() {
+                self.settle(p, grains, *inside, *margin);
                 continue;
             }
             claims.clear();
@@ -250,6 +317,7 @@ impl OwnershipMap {
             for &id in &claims {
                 fluid.set_solid(id, body(p));
             }
+            self.settle(p, grains, *inside, *margin);
         }
         changes.uncovered = self
             .released
@@ -259,5 +327,104 @@ impl OwnershipMap {
             .map(|(&r, _)| r)
             .collect();
         changes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quicksand_lbm::{Collision, FluidParams, Forcing, D3Q15};
+
+    fn fluid(n: usize) -> Fluid<D3Q15, f64> {
+        Fluid::new(
+            Grid::new(n, n, n),
+            FluidParams {
+                collision: Collision::Bgk { tau: 0.8 },
+                forcing: Forcing::Guo,
+                shan_chen: None,
+                accel: [0.0; 3],
+                top_density: None,
+            },
+        )
+        .unwrap()
+    }
+
+    /// Skipping the grains that cannot have changed gives the full visit's map exactly:
+    /// owners, each grain's node list (order included) and the covered/uncovered nodes,
+    /// step by step, for a grain at rest that another one overlaps and slowly leaves (the
+    /// resting one is contested: it must take the nodes the other lets go), one that
+    /// crosses the periodic seam, one that stops for a while and one that moves fast. The full
+    /// visit is forced on the second map by forgetting its settled grains every step.
+    #[test]
+    fn skipping_settled_grains_changes_nothing() {
+        let n = 22;
+        let (mut fa, mut fb) = (fluid(n), fluid(n));
+        let mut grains: Vec<GrainLu> = [
+            ([5.3, 5.1, 5.7], 3.1),
+            ([10.9, 5.4, 5.2], 3.0), // 5.6 from the first, at rest: overlap lens
+            ([16.2, 12.3, 11.1], 2.7),
+            ([20.6, 15.2, 4.4], 3.3), // crosses the x seam
+            ([8.2, 15.7, 16.3], 2.9),
+            ([13.1, 9.0, 17.9], 3.2),
+        ]
+        .iter()
+        .map(|&(center, radius)| GrainLu {
+            center,
+            radius,
+            velocity: [0.0; 3],
+            omega: [0.0; 3],
+        })
+        .collect();
+        let first = fa.bodies().len() as u32;
+        for g in &grains {
+            fa.add_body(g.motion());
+            fb.add_body(g.motion());
+        }
+        let (mut ma, mut mb) = (
+            OwnershipMap::new(first, grains.len()),
+            OwnershipMap::new(first, grains.len()),
+        );
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut skipped = 0;
+        for step in 0..300 {
+            skipped += ma
+                .settled
+                .iter()
+                .zip(&grains)
+                .filter(|(s, g)| unchanged(s, g))
+                .count();
+            let ca = ma.update(&mut fa, &grains);
+            mb.set_owned(mb.owned.clone());
+            let cb = mb.update(&mut fb, &grains);
+            assert_eq!(ca, cb, "changes at step {step}");
+            assert_eq!(ma.owned, mb.owned, "node lists at step {step}");
+            assert_eq!(fa.owner(), fb.owner(), "owners at step {step}");
+            for (p, g) in grains.iter_mut().enumerate() {
+                let speed = match p {
+                    1 => 0.0,
+                    3 => 0.05,
+                    4 if (100..200).contains(&step) => 0.0,
+                    5 => 0.3,
+                    _ => 0.02,
+                };
+                for c in 0..3 {
+                    g.center[c] += speed * rand();
+                }
+                if p == 3 {
+                    g.center[0] += 0.04;
+                }
+            }
+            // The first grain leaves the second, at rest, slowly: the second must take
+            // the nodes of their lens as the first lets them go.
+            grains[0].center[0] -= 0.004;
+        }
+        // The path under test ran: most visits of the slow grains were skipped.
+        assert!(skipped > 300, "only {skipped} visits skipped");
     }
 }
