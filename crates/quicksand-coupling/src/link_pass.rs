@@ -216,7 +216,7 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         let i = L::OPP[l.dir];
         let (dp, dr) = link_terms_at::<L>(
             l.wall_velocity,
-            l.moving,
+            l.bounced,
             l.lever,
             l.rho,
             l.f_out,

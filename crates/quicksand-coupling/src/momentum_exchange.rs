@@ -333,16 +333,31 @@ pub(crate) fn link_terms<L: Lattice>(
     } else {
         [0.0; 3]
     };
-    link_terms_at::<L>(ub, moving, r, rho, fi, i, rule, rho_ref)
+    let f_back = bounced::<L>(ub, moving, rho, fi, i);
+    link_terms_at::<L>(ub, f_back, r, rho, fi, i, rule, rho_ref)
 }
 
-/// [`link_terms`] with the wall velocity u_b at the link midpoint known (`moving`: the
-/// body moves, so the bounced population carries the Ladd term).
+/// The population f*_i(x) = `fi` that left towards the solid along e_i, as it comes back:
+/// fi − 2 w_i ρ (e_i·u_b)/c_s² for a moving body, fi otherwise — the bits of the
+/// staging's value (`bounce_back`: f_ī + 2 w ρ (e_ī·u_b)/c_s², e_ī = −e_i).
+#[inline(always)]
+pub(crate) fn bounced<L: Lattice>(ub: [f64; 3], moving: bool, rho: f64, fi: f64, i: usize) -> f64 {
+    if moving {
+        let e = L::EF[i];
+        let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
+        fi - 2.0 * L::W[i] * rho * eu / CS2
+    } else {
+        fi
+    }
+}
+
+/// [`link_terms`] with the wall velocity u_b at the link midpoint and the population
+/// coming back from the wall, `f_back` ([`bounced`]), known.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn link_terms_at<L: Lattice>(
     ub: [f64; 3],
-    moving: bool,
+    f_back: f64,
     r: [f64; 3],
     rho: f64,
     fi: f64,
@@ -351,12 +366,6 @@ pub(crate) fn link_terms_at<L: Lattice>(
     rho_ref: f64,
 ) -> ([f64; 3], [f64; 2]) {
     let e = L::EF[i];
-    let f_back = if moving {
-        let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
-        fi - 2.0 * L::W[i] * rho * eu / CS2
-    } else {
-        fi
-    };
     // Minus the exchange of a uniform fluid at rest at ρ_ref (CouplingParams).
     let background = 2.0 * L::W[i] * rho_ref;
     let mut dp = [0, 1, 2].map(|c| e[c] * (fi + f_back - background));

@@ -159,6 +159,9 @@ pub struct LinkAt {
     pub wall_velocity: [f64; 3],
     /// Whether the body moves (the staged value carries the moving-wall term).
     pub moving: bool,
+    /// The staged value f*_{dir̄}(x) + the moving-wall term: the population that comes
+    /// back from the wall.
+    pub bounced: f64,
 }
 
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
@@ -237,7 +240,7 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     let rows = source_rows::<L>(grid, y, z);
     let base = grid.idx(0, y, z);
     if y + 1 < grid.ny {
-        prefetch_row::<L, T>(grid, pops, owner, y + 1, z);
+        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z);
     }
     for x in 0..grid.nx {
         let id = base + x;
@@ -277,6 +280,11 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             } else {
                 [0.0; 3]
             };
+            let v = if moving {
+                f_out + ladd_term::<L>(i, rho, wall_velocity)
+            } else {
+                f_out
+            };
             if H::ACTIVE {
                 let link = LinkAt {
                     node: [x, y, z],
@@ -287,14 +295,10 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                     lever,
                     wall_velocity,
                     moving,
+                    bounced: v,
                 };
                 hook.link(scratch, plane, &link);
             }
-            let v = if moving {
-                f_out + ladd_term::<L>(i, rho, wall_velocity)
-            } else {
-                f_out
-            };
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             unsafe { pops.write(si, T::from_f64(v)) };
@@ -309,19 +313,23 @@ fn link_point<L: Lattice>(at: [usize; 3], i: usize) -> [f64; 3] {
     [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c])
 }
 
-/// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's own
-/// populations (the pull of the pass reads the neighbours' rows, not these) and the
-/// owners of its links' source rows.
+/// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's link masks and
+/// densities (read with `rho_known`, written otherwise), its own populations (the pull of
+/// the pass reads the neighbours' rows, not these) and the owners of its links' source
+/// rows.
 #[inline(always)]
 fn prefetch_row<L: Lattice, T: Real>(
     grid: &Grid,
     pops: Pops<'_, T>,
     owner: &[u32],
+    st: &Staging<'_>,
     y: usize,
     z: usize,
 ) {
     let n = grid.n();
     let base = grid.idx(0, y, z);
+    prefetch_lines(st.links.as_ptr().wrapping_add(base), grid.nx);
+    prefetch_lines(st.near_rho.0.cast_const().wrapping_add(base), grid.nx);
     let rows = source_rows::<L>(grid, y, z);
     for i in 0..L::Q {
         prefetch_lines(pops.ptr().wrapping_add(i * n + base), grid.nx);
