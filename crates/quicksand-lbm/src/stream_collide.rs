@@ -619,14 +619,28 @@ pub(crate) fn psi_virtual_walls<L: Lattice>(
     let out = SyncPtr(psi.as_mut_ptr());
     (0..grid.nz).into_par_iter().for_each(|z| {
         for y in 0..grid.ny {
-            for x in 0..grid.nx {
-                let id = grid.idx(x, y, z);
-                if flags[id] != SOLID {
+            let base = grid.idx(0, y, z);
+            let row = &flags[base..base + grid.nx];
+            if !row.contains(&SOLID) {
+                continue;
+            }
+            // Start (x = 0) of each direction's neighbour row.
+            let mut nb_row = [0usize; Q_MAX];
+            for i in 1..L::Q {
+                let e = L::E[i];
+                nb_row[i] = grid.idx(
+                    0,
+                    Grid::wrap(y, e[1], grid.ny),
+                    Grid::wrap(z, e[2], grid.nz),
+                );
+            }
+            for (x, &flag) in row.iter().enumerate() {
+                if flag != SOLID {
                     continue;
                 }
                 let (mut sw, mut s) = (0.0, 0.0);
                 for i in 1..L::Q {
-                    let nb = grid.neighbor(x, y, z, L::E[i]);
+                    let nb = nb_row[i] + Grid::wrap(x, L::E[i][0], grid.nx);
                     if flags[nb] != SOLID {
                         sw += L::W[i];
                         // SAFETY: in bounds; fluid nodes are not written by this pass.
@@ -635,7 +649,7 @@ pub(crate) fn psi_virtual_walls<L: Lattice>(
                 }
                 let v = if sw > 0.0 { s / sw } else { psi_wall };
                 // SAFETY: only solid node `id` is written, by the task of plane z.
-                unsafe { out.write(id, v) };
+                unsafe { out.write(base + x, v) };
             }
         }
     });
