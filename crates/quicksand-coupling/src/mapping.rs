@@ -253,9 +253,9 @@ impl OwnershipMap {
         self.released.sort_unstable();
         self.taken.clear();
         self.taken.resize(self.released.len(), false);
-        // Each grain's nodes inside, in visiting order: those it owns and the free ones
-        // (their positions in `free`); nodes of other grains are skipped.
-        // With the number of nodes inside and the surface margin of each visited grain.
+        // Each visited grain's nodes inside, in visiting order: those it owns and the free
+        // ones (their positions in `free`; nodes of other grains are skipped), with the
+        // number of nodes inside and the grain's surface margin.
         let free: Vec<(Vec<usize>, usize, f64)> = {
             let owner = fluid.owner();
             self.owned

@@ -582,12 +582,6 @@ pub(crate) fn psi_pass<
                     if wall_psi_constant && inp.row_flagged[grid.row(y, z)] {
                         let t = Instant::now();
                         let row = PsiRow {
-                            grid,
-                            y,
-                            z,
-                            links: staging.links,
-                            owner: inp.owner,
-                            bodies: staging.bodies,
                             psi: &plane[grid.nx * y..grid.nx * (y + 1)],
                             psi_wall,
                         };

@@ -128,15 +128,9 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for NoHook {
     fn end_plane(&self, _: &mut (), _: &mut ()) {}
 }
 
-/// A row near a solid with its ψ just computed ([`LinkHook::row_psi`]).
+/// A row near a solid with its ψ just computed ([`LinkHook::row_psi`]); the row is the
+/// one whose links the hook was handed last.
 pub struct PsiRow<'a> {
-    pub grid: Grid,
-    pub y: usize,
-    pub z: usize,
-    /// Link masks and owners of the whole grid (read-only in the pass).
-    pub links: &'a [u32],
-    pub owner: &'a [u32],
-    pub bodies: &'a [BodyMotion],
     /// ψ of the row's nodes, x = 0..nx.
     pub psi: &'a [f64],
     /// ψ of every solid node.
@@ -157,8 +151,6 @@ pub struct LinkAt {
     pub rho: f64,
     pub lever: [f64; 3],
     pub wall_velocity: [f64; 3],
-    /// Whether the body moves (the staged value carries the moving-wall term).
-    pub moving: bool,
     /// The staged value f*_{dir̄}(x) + the moving-wall term: the population that comes
     /// back from the wall.
     pub bounced: f64,
@@ -294,7 +286,6 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                     rho,
                     lever,
                     wall_velocity,
-                    moving,
                     bounced: v,
                 };
                 hook.link(scratch, plane, &link);

@@ -34,36 +34,15 @@ const INV_FACT: [f64; 12] = {
     c
 };
 
-/// e^x − 1 (see the module doc; within 2 ulp of the C library).
+/// e^x − 1 (see the module doc; within 2 ulp of the C library): [`exp_m1_lanes`] of one
+/// argument.
 #[inline(always)]
 pub fn exp_m1(x: f64) -> f64 {
-    // The reduction is done on a clamped copy; the ends are selected below.
-    let xc = x.clamp(-40.0, 709.0);
-    let k = (xc * LOG2_E + ROUND) - ROUND;
-    let r = (xc - k * LN2_HI) - k * LN2_LO;
-    // expm1(r) = r + r² (1/2! + r (1/3! + … r/13!)).
-    let mut p = INV_FACT[11];
-    for c in INV_FACT[..11].iter().rev() {
-        p = p * r + c;
-    }
-    let em1_r = r + r * r * p;
-    // 2^k from its exponent bits (k within [−58, 1023] after the clamp).
-    let two_k = f64::from_bits(((k as i64 + 1023) as u64) << 52);
-    let y = two_k * em1_r + (two_k - 1.0);
-    if x.is_nan() {
-        x
-    } else if x > 709.0 {
-        f64::INFINITY
-    } else if x < -40.0 {
-        -1.0
-    } else {
-        y
-    }
+    exp_m1_lanes(&[x])[0]
 }
 
-/// [`exp_m1`] of `N` arguments, the same operations in the same order (the same bits),
-/// written stage by stage over the lanes so that each stage compiles to vector
-/// instructions.
+/// e^x − 1 of `N` arguments, written stage by stage over the lanes so that each stage
+/// compiles to vector instructions (the method: module doc).
 #[inline(always)]
 pub fn exp_m1_lanes<const N: usize>(x: &[f64; N]) -> [f64; N] {
     let mut k = [0.0; N];
