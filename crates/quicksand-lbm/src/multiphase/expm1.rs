@@ -11,7 +11,8 @@
 //! result rounds to −1; above 709 it is +∞ (the true value overflows above 709.78: the
 //! last 0.78 are given up so that 2^k stays a normal number — ψ there would need a
 //! density below −709 ρ0); NaN stays NaN. Measured against the C library in the tests
-//! below: within 2 ulp on [−45, 709].
+//! below: within 2 ulp on a dense sweep of [−45, 45], for tiny arguments and at 700.3 and
+//! 709 (the arguments between 45 and 700 were not swept).
 
 /// ln 2 to 32 bits (6.93147180369123816490e-1): k · LN2_HI is exact for |k| < 2²⁰.
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
