@@ -177,8 +177,10 @@ pub(crate) struct ExchangeHook {
 pub(crate) struct ScPending {
     x: usize,
     grain: u32,
-    sum: [f64; 3],
-    torque: [f64; 3],
+    /// Σ w_i e_i (0..3) and Σ r × w_i e_i (3..6), in one array so that each link's update
+    /// is one load and one store of the same width (the two halves updated apart made the
+    /// next link's load wait on a store it could not forward).
+    sums: [f64; 6],
 }
 
 /// [`ExchangeHook`]'s per-thread scratch.
@@ -243,16 +245,15 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
                 scratch.sc.push(ScPending {
                     x,
                     grain: p as u32,
-                    sum: [0.0; 3],
-                    torque: [0.0; 3],
+                    sums: [0.0; 6],
                 });
             }
             let e = scratch.sc.last_mut().expect("just pushed");
             let we = L::EF[i].map(|c| L::W[i] * c);
             let tw = cross(l.lever, we);
-            for c in 0..3 {
-                e.sum[c] += we[c];
-                e.torque[c] += tw[c];
+            let add = [we[0], we[1], we[2], tw[0], tw[1], tw[2]];
+            for (s, a) in e.sums.iter_mut().zip(add) {
+                *s += a;
             }
         }
     }
@@ -266,8 +267,8 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
             let k = k0 * (row.psi[e.x] - self.params.psi_ref);
             let acc = acc_of(plane, &mut scratch.slot, e.grain as usize);
             for c in 0..3 {
-                acc.sc_force[c] += k * e.sum[c];
-                acc.sc_torque[c] += k * e.torque[c];
+                acc.sc_force[c] += k * e.sums[c];
+                acc.sc_torque[c] += k * e.sums[3 + c];
             }
         }
     }

@@ -324,6 +324,16 @@ fn prefetch_row<L: Lattice, T: Real>(
     let rows = source_rows::<L>(grid, y, z);
     for i in 0..L::Q {
         prefetch_lines(pops.ptr().wrapping_add(i * n + base), grid.nx);
-        prefetch_lines(owner.as_ptr().wrapping_add(rows[i] - i * n), grid.nx);
+        // One owner row per (e_y, e_z): directions that differ only in e_x share it.
+        if first_of_row::<L>(i) {
+            prefetch_lines(owner.as_ptr().wrapping_add(rows[i] - i * n), grid.nx);
+        }
     }
+}
+
+/// Whether direction i is the first (lowest index) with its (e_y, e_z).
+#[inline(always)]
+fn first_of_row<L: Lattice>(i: usize) -> bool {
+    let e = L::E[i];
+    (0..i).all(|k| L::E[k][1] != e[1] || L::E[k][2] != e[2])
 }

@@ -197,6 +197,12 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
         for i in 1..L::Q {
             let e = L::E[i];
             let pn = &sc.psi[sc.at[i]..sc.at[i] + LANES];
+            // The ψ rows are more streams than the hardware prefetchers follow beside the
+            // populations': prefetch each neighbour row once (the direction with e_x ≥ 0
+            // of each (e_y, e_z)).
+            if e[0] >= 0 {
+                _mm_prefetch::<_MM_HINT_T0>(pn.as_ptr().wrapping_add(PREFETCH / 8).cast::<i8>());
+            }
             // SAFETY: `pn` holds LANES values.
             let wp = _mm512_mul_pd(_mm512_set1_pd(L::W[i]), unsafe {
                 _mm512_loadu_pd(pn.as_ptr())
