@@ -1,4 +1,4 @@
-//! Studies (issue 6; SPEC §6.1): several scenarios, run one after another into
+//! Studies (issue 6; SPEC §6.1): several scenarios, run side by side or one after another into
 //! `DIR/<scenario>/`, compared in `DIR/summary.json`, `DIR/report.md` and `DIR/figures/`.
 //!
 //! A study is a built-in (`demo`, `paper`; [`builtin::STUDIES`]) or a TOML file:
@@ -13,10 +13,10 @@
 //! ```
 //!
 //! Overrides given on the command line (`--set`) come after the file's `set`. Members run
-//! one after another (the solver already uses every core). A member that fails (set-up
-//! error, instability) is recorded with its error and the others still run; after every
-//! member `summary.json` and `report.md` are rewritten, so a study cut short keeps what it
-//! finished. The figures (the paper's Figures 7–16, one line per scenario) are drawn at
+//! side by side, sharing the cores, when none sets `run.threads`, else one after another
+//! ([`Schedule`]). A member that fails (set-up error, instability) is recorded with its
+//! error and the others still run; each time a member ends `summary.json` and
+//! `report.md` are rewritten, so a study cut short keeps what it finished. The figures (the paper's Figures 7–16, one line per scenario) are drawn at
 //! the end, from every member that wrote series, failed ones included (labelled so).
 
 pub mod findings;
@@ -223,8 +223,11 @@ pub enum StudyEvent<'a> {
         config: &'a Config,
         dir: &'a Path,
     },
-    /// Progress of the running member.
-    Progress(Progress<'a>),
+    /// Progress of member `index` (members running side by side interleave theirs).
+    Progress {
+        index: usize,
+        progress: Progress<'a>,
+    },
     /// Member `index` ended.
     Done {
         index: usize,
@@ -255,9 +258,58 @@ impl StudyOutcome {
     }
 }
 
-/// Runs every member of `study` into `out/<name>/`, then writes `out/summary.json`,
+/// How a study's members share the machine ([`run`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Schedule {
+    /// Members running at the same time.
+    pub at_once: usize,
+    /// `run.threads` given to each member run side by side (0: the member's own setting).
+    pub threads_each: usize,
+}
+
+impl Schedule {
+    /// Side by side when every member leaves `run.threads` at its default (0) and there
+    /// are at least two: all members at once, the `cores` shared out among them (at least
+    /// one thread each, so more members than cores share the cores). Otherwise one after
+    /// another, each with its own `run.threads`.
+    ///
+    /// Why: the members' lattices are small next to the cores' caches and a coupled step
+    /// has serial stretches (force assembly, DEM, output), so one run does not keep two
+    /// cores busy. Measured on the 2-core machine of the README (demo-s100 and demo-s92,
+    /// 200 equilibration steps and 0.25 s of shaking each): one after another with 2
+    /// threads each 29.4 + 29.2 = 58.6 s, side by side with 1 thread each 41.2 s. The
+    /// results do not depend on the thread count (bit for bit: `tests/study_end_to_end.rs`).
+    pub fn of(study: &Study, cores: usize) -> Schedule {
+        let n = study.members.len();
+        if n >= 2 && study.members.iter().all(|m| m.run.threads == 0) {
+            Schedule {
+                at_once: n,
+                threads_each: (cores / n).max(1),
+            }
+        } else {
+            Schedule {
+                at_once: 1,
+                threads_each: 0,
+            }
+        }
+    }
+}
+
+/// What the members' threads share while a study runs.
+struct Shared<'a, 'b> {
+    on_event: &'a mut (dyn FnMut(StudyEvent<'_>) + Send + 'b),
+    /// Finished members, by index.
+    done: Vec<Option<MemberOutcome>>,
+    /// The first failure to write the study's own files.
+    error: Option<StudyError>,
+}
+
+/// Runs every member of `study` into `out/<name>/` ([`Schedule::of`] the available
+/// cores: side by side or one after another), then writes `out/summary.json`,
 /// `out/report.md` and `out/figures/`. Only failures to write the study's own files are
-/// errors; a member's failure is recorded and the next member runs.
+/// errors; a member's failure is recorded and the others run. The summary and report
+/// are rewritten each time a member ends, listing the members finished so far in the
+/// study's order.
 pub fn run(
     study: &Study,
     out: &Path,
@@ -267,39 +319,92 @@ pub fn run(
         path: out.to_path_buf(),
         source: e,
     })?;
-    let mut outcome = StudyOutcome {
-        name: study.name.clone(),
-        members: Vec::new(),
-        findings: Vec::new(),
-        figures: Vec::new(),
-        warnings: Vec::new(),
-    };
     let count = study.members.len();
-    for (index, cfg) in study.members.iter().enumerate() {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let plan = Schedule::of(study, cores);
+    let shared = std::sync::Mutex::new(Shared {
+        on_event,
+        done: vec![None; count],
+        error: None,
+    });
+    let lock = || shared.lock().unwrap_or_else(|e| e.into_inner());
+    let run_member = |index: usize, cfg: &Config| {
         let dir = out.join(&cfg.name);
-        on_event(StudyEvent::Start {
-            index,
-            count,
-            config: cfg,
-            dir: &dir,
-        });
         let wall = Instant::now();
-        let result = run::run(cfg, &dir, &mut |p| on_event(StudyEvent::Progress(p)))
-            .map_err(|e| e.to_string());
+        let result = run::run(cfg, &dir, &mut |p| {
+            (lock().on_event)(StudyEvent::Progress { index, progress: p })
+        })
+        .map_err(|e| e.to_string());
         let member = MemberOutcome {
             config: cfg.clone(),
             dir: cfg.name.clone(),
             wall_s: wall.elapsed().as_secs_f64(),
             result,
         };
-        on_event(StudyEvent::Done {
+        let mut sh = lock();
+        (sh.on_event)(StudyEvent::Done {
             index,
             outcome: &member,
         });
-        outcome.members.push(member);
-        outcome.findings = findings::evaluate(&outcome.members);
-        write(out, &outcome)?;
+        sh.done[index] = Some(member);
+        let so_far = StudyOutcome {
+            name: study.name.clone(),
+            members: sh.done.iter().flatten().cloned().collect(),
+            findings: Vec::new(),
+            figures: Vec::new(),
+            warnings: Vec::new(),
+        };
+        let so_far = StudyOutcome {
+            findings: findings::evaluate(&so_far.members),
+            ..so_far
+        };
+        if let Err(e) = write(out, &so_far) {
+            sh.error.get_or_insert(e);
+        }
+    };
+    let start = |index: usize, cfg: &Config| {
+        let dir = out.join(&cfg.name);
+        (lock().on_event)(StudyEvent::Start {
+            index,
+            count,
+            config: cfg,
+            dir: &dir,
+        });
+    };
+    if plan.at_once > 1 {
+        let members: Vec<Config> = study
+            .members
+            .iter()
+            .map(|m| {
+                let mut m = m.clone();
+                m.run.threads = plan.threads_each;
+                m
+            })
+            .collect();
+        std::thread::scope(|s| {
+            for (index, cfg) in members.iter().enumerate() {
+                start(index, cfg);
+                let run_member = &run_member;
+                s.spawn(move || run_member(index, cfg));
+            }
+        });
+    } else {
+        for (index, cfg) in study.members.iter().enumerate() {
+            start(index, cfg);
+            run_member(index, cfg);
+        }
     }
+    let shared = shared.into_inner().unwrap_or_else(|e| e.into_inner());
+    if let Some(e) = shared.error {
+        return Err(e);
+    }
+    let mut outcome = StudyOutcome {
+        name: study.name.clone(),
+        members: shared.done.into_iter().flatten().collect(),
+        findings: Vec::new(),
+        figures: Vec::new(),
+        warnings: Vec::new(),
+    };
     let runs = figure_runs(out, &outcome.members);
     if !runs.is_empty() {
         match draw_study(&runs, &out.join(output::FIGURES_DIR)) {

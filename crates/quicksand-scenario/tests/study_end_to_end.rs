@@ -1,4 +1,4 @@
-//! Invariant: a study runs its members one after another into DIR/<scenario>/ and writes
+//! Invariant: a study runs its members (side by side or one after another) into DIR/<scenario>/ and writes
 //! DIR/summary.json, DIR/report.md and DIR/figures/; a member that fails is recorded with
 //! its error and the others still run. A tiny two-saturation study (16 × 16 × 40 lattice,
 //! 30 grains, a few tens of LBM steps) plus one member that fails at set-up.
@@ -38,7 +38,7 @@ fn a_tiny_study_writes_its_outputs_and_survives_a_failed_member() {
     let outcome = study::run(&st, &out, &mut |ev| match ev {
         StudyEvent::Start { config, .. } => started.push(config.name.clone()),
         StudyEvent::Done { .. } => done += 1,
-        StudyEvent::Progress(_) => {}
+        StudyEvent::Progress { .. } => {}
     })
     .unwrap();
     assert_eq!(started, ["tiny-s100", "tiny-bad", "tiny-s92"]);
@@ -76,4 +76,43 @@ fn a_tiny_study_writes_its_outputs_and_survives_a_failed_member() {
         "a 0.04 s run is flagged as partial shaking"
     );
     let _ = fs::remove_dir_all(&out);
+}
+
+/// Members run side by side (each on a share of the cores) give the series they give one
+/// after another with two threads each, byte for byte: the schedule changes only the
+/// thread count, which the results do not depend on (SPEC §7), and the concurrent runs
+/// share no state.
+#[test]
+fn side_by_side_members_give_the_one_after_another_results() {
+    let base = std::env::temp_dir().join(format!("qs-study-sched-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&base);
+    let members = vec![tiny(1.0), tiny(0.92)];
+    let side = Study::new("tiny".into(), members.clone()).unwrap();
+    assert_eq!(study::Schedule::of(&side, 2).at_once, 2);
+    assert_eq!(study::Schedule::of(&side, 2).threads_each, 1);
+    assert_eq!(study::Schedule::of(&side, 8).threads_each, 4);
+    let fixed: Vec<Config> = members
+        .into_iter()
+        .map(|mut m| {
+            m.run.threads = 2;
+            m
+        })
+        .collect();
+    let serial = Study::new("tiny".into(), fixed).unwrap();
+    assert_eq!(study::Schedule::of(&serial, 2).at_once, 1);
+    for (st, dir) in [(&side, "side"), (&serial, "serial")] {
+        study::run(st, &base.join(dir), &mut |_| {}).unwrap();
+    }
+    for m in ["tiny-s100", "tiny-s92"] {
+        for f in [
+            "ru.csv",
+            "pore_pressure.csv",
+            "effective_stress.csv",
+            "saturation.csv",
+        ] {
+            let read = |d: &str| fs::read(base.join(d).join(m).join("series").join(f)).unwrap();
+            assert!(read("side") == read("serial"), "{m}/series/{f} differs");
+        }
+    }
+    let _ = fs::remove_dir_all(&base);
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use quicksand_scenario::config::Config;
 use quicksand_scenario::run::{self, Control, Progress, ScenarioSummary};
 
@@ -28,8 +28,18 @@ pub struct Reporter {
 
 impl Reporter {
     pub fn new(name: &str) -> Self {
+        Self::with_bars(name, None)
+    }
+
+    /// As [`Reporter::new`], its bar drawn in `bars` beside the other reporters' bars
+    /// (members of a study running side by side).
+    pub fn with_bars(name: &str, bars: Option<&MultiProgress>) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(0);
+            let b = match bars {
+                Some(m) => m.add(b),
+                None => b,
+            };
             b.set_style(
                 ProgressStyle::with_template(
                     "{prefix} {bar:30} {pos}/{len} steps {per_sec} eta {eta} {msg}",

@@ -1,7 +1,9 @@
-//! `quicksand study [NAME|FILE] [--out DIR] [--set k=v]...`: the members one after another,
-//! each with the run command's progress reporting, then the study's summary, report and
-//! figures (the logic is `quicksand_scenario::study`).
+//! `quicksand study [NAME|FILE] [--out DIR] [--set k=v]...`: the members side by side or
+//! one after another (`quicksand_scenario::study::Schedule`), each with the run command's
+//! progress reporting, then the study's summary, report and figures (the logic is
+//! `quicksand_scenario::study`).
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,7 +29,15 @@ pub fn study(name: &str, out: Option<PathBuf>, sets: &[String]) -> anyhow::Resul
             .join(", "),
         out.display()
     );
-    let mut rep: Option<Reporter> = None;
+    // One reporter per running member (they may run side by side: study::Schedule).
+    let bars = indicatif::MultiProgress::new();
+    let terminal = std::io::stderr().is_terminal();
+    let say = |line: &str| {
+        if !terminal || bars.println(line).is_err() {
+            eprintln!("{line}");
+        }
+    };
+    let mut reps: Vec<Option<Reporter>> = (0..st.members.len()).map(|_| None).collect();
     let outcome = study::run(&st, &out, &mut |ev| match ev {
         StudyEvent::Start {
             index,
@@ -35,30 +45,32 @@ pub fn study(name: &str, out: Option<PathBuf>, sets: &[String]) -> anyhow::Resul
             config,
             dir,
         } => {
-            eprintln!(
+            let line = format!(
                 "[{}/{count}] {} → {}",
                 index + 1,
                 config.name,
                 dir.display()
             );
-            rep = Some(Reporter::new(&config.name));
+            say(&line);
+            reps[index] = Some(Reporter::with_bars(&config.name, Some(&bars)));
         }
-        StudyEvent::Progress(p) => {
-            if let Some(r) = rep.as_mut() {
-                r.report(p);
+        StudyEvent::Progress { index, progress } => {
+            if let Some(r) = reps[index].as_mut() {
+                r.report(progress);
             }
         }
-        StudyEvent::Done { outcome, .. } => {
-            if let Some(r) = rep.take() {
+        StudyEvent::Done { index, outcome } => {
+            if let Some(r) = reps[index].take() {
                 r.finish();
             }
-            match &outcome.result {
-                Ok(_) => eprintln!("{}: done in {:.0} s", outcome.config.name, outcome.wall_s),
-                Err(e) => eprintln!(
-                    "{}: FAILED after {:.0} s: {e} (continuing with the next scenario)",
+            let line = match &outcome.result {
+                Ok(_) => format!("{}: done in {:.0} s", outcome.config.name, outcome.wall_s),
+                Err(e) => format!(
+                    "{}: FAILED after {:.0} s: {e} (the other scenarios go on)",
                     outcome.config.name, outcome.wall_s
                 ),
-            }
+            };
+            say(&line);
         }
     })?;
     for w in &outcome.warnings {
