@@ -231,9 +231,17 @@ impl FluidGrainCoupling {
         &self.ledger
     }
 
-    /// Relative fluid mass drift (M(t) − M(0))/M(0), an O(n) sum.
+    /// Relative fluid mass drift (M(t) − M(0))/M(0), an O(n) sum; M(0) is the mass when
+    /// the coupling was built or last [`Self::reset_mass_reference`]d.
     pub fn mass_drift<L: Lattice, T: Real>(&self, fluid: &Fluid<L, T>) -> f64 {
         (fluid.total_mass() - self.ledger.initial) / self.ledger.initial
+    }
+
+    /// Takes the fluid's present mass as M(0) of [`Self::mass_drift`]: after a set-up
+    /// step that changes the mass on purpose (placing bubbles replaces liquid by vapour),
+    /// so that the drift measures only what the dynamics do.
+    pub fn reset_mass_reference<L: Lattice, T: Real>(&mut self, fluid: &Fluid<L, T>) {
+        self.ledger.initial = fluid.total_mass();
     }
 
     /// Total hydrodynamic force and torque of the last step (lattice units).

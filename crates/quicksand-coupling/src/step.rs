@@ -254,8 +254,14 @@ impl<L: Lattice, T: Real> CoupledSystem<L, T> {
         p
     }
 
-    /// Relative fluid mass drift since the coupling started.
+    /// Relative fluid mass drift since the coupling started (or since
+    /// [`Self::reset_mass_reference`]).
     pub fn mass_drift(&self) -> f64 {
         self.coupling.mass_drift(&self.fluid)
+    }
+
+    /// Measures the mass drift from the fluid's present mass on (after placing bubbles).
+    pub fn reset_mass_reference(&mut self) {
+        self.coupling.reset_mass_reference(&self.fluid);
     }
 }

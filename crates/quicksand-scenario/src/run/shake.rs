@@ -347,6 +347,8 @@ fn set_up<L: Lattice, T: Real>(
     let (surface0, top_set) = probes::surface_m(&sys.dem, d_mean);
     let surface_lu = units.length_to_lu(surface0) + 0.5;
     let (s_placed, bubbles) = setup::place_bubbles(cfg, &mut sys, &fs, surface_lu)?;
+    // The bubbles replaced liquid by vapour on purpose: the mass drift starts here.
+    sys.reset_mass_reference();
     log(
         "setup",
         format!(
