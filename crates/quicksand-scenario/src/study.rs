@@ -347,16 +347,13 @@ pub fn run(
             outcome: &member,
         });
         sh.done[index] = Some(member);
+        let members: Vec<MemberOutcome> = sh.done.iter().flatten().cloned().collect();
         let so_far = StudyOutcome {
             name: study.name.clone(),
-            members: sh.done.iter().flatten().cloned().collect(),
-            findings: Vec::new(),
+            findings: findings::evaluate(&members),
+            members,
             figures: Vec::new(),
             warnings: Vec::new(),
-        };
-        let so_far = StudyOutcome {
-            findings: findings::evaluate(&so_far.members),
-            ..so_far
         };
         if let Err(e) = write(out, &so_far) {
             sh.error.get_or_insert(e);
