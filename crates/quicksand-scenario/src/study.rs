@@ -277,8 +277,10 @@ impl Schedule {
     /// has serial stretches (force assembly, DEM, output), so one run does not keep two
     /// cores busy. Measured on the 2-core machine of the README (demo-s100 and demo-s92,
     /// 200 equilibration steps and 0.25 s of shaking each): one after another with 2
-    /// threads each 29.4 + 29.2 = 58.6 s, side by side with 1 thread each 41.2 s. The
-    /// results do not depend on the thread count (bit for bit: `tests/study_end_to_end.rs`).
+    /// threads each 29.4 + 29.2 = 58.6 s, side by side with 1 thread each 41.2 s; the whole
+    /// `study demo` 12 min 25 s one after another (session 7), 10 min 20 s side by side
+    /// (session 8, by the members' monotonic clocks). The results do not depend on the
+    /// thread count (bit for bit: `tests/study_end_to_end.rs`).
     pub fn of(study: &Study, cores: usize) -> Schedule {
         let n = study.members.len();
         if n >= 2 && study.members.iter().all(|m| m.run.threads == 0) {
