@@ -322,18 +322,60 @@ fn prefetch_row<L: Lattice, T: Real>(
     prefetch_lines(st.links.as_ptr().wrapping_add(base), grid.nx);
     prefetch_lines(st.near_rho.0.cast_const().wrapping_add(base), grid.nx);
     let rows = source_rows::<L>(grid, y, z);
+    let heads = const { row_heads::<L>() };
     for i in 0..L::Q {
         prefetch_lines(pops.ptr().wrapping_add(i * n + base), grid.nx);
         // One owner row per (e_y, e_z): directions that differ only in e_x share it.
-        if first_of_row::<L>(i) {
+        if heads & (1 << i) != 0 {
             prefetch_lines(owner.as_ptr().wrapping_add(rows[i] - i * n), grid.nx);
         }
     }
 }
 
-/// Whether direction i is the first (lowest index) with its (e_y, e_z).
-#[inline(always)]
-fn first_of_row<L: Lattice>(i: usize) -> bool {
-    let e = L::E[i];
-    (0..i).all(|k| L::E[k][1] != e[1] || L::E[k][2] != e[2])
+/// Bit i set where direction i is the first (lowest index) with its (e_y, e_z): one
+/// direction per source row.
+const fn row_heads<L: Lattice>() -> u32 {
+    let mut heads = 0;
+    let mut i = 0;
+    while i < L::Q {
+        let mut k = 0;
+        let mut first = true;
+        while k < i {
+            if L::E[k][1] == L::E[i][1] && L::E[k][2] == L::E[i][2] {
+                first = false;
+            }
+            k += 1;
+        }
+        if first {
+            heads |= 1 << i;
+        }
+        i += 1;
+    }
+    heads
+}
+
+#[cfg(test)]
+mod tests {
+    use super::row_heads;
+    use crate::lattice::{Lattice, D3Q15, D3Q19, D3Q27};
+
+    /// Each lattice's directions reach the 9 source rows (e_y, e_z) ∈ {−1, 0, 1}², one
+    /// head each.
+    fn heads_cover_the_rows<L: Lattice>() {
+        let h = row_heads::<L>();
+        assert_eq!(h.count_ones(), 9, "{}", L::NAME);
+        for i in 0..L::Q {
+            let head = (0..L::Q)
+                .find(|&k| L::E[k][1] == L::E[i][1] && L::E[k][2] == L::E[i][2])
+                .unwrap();
+            assert!(h & (1 << head) != 0 && (head == i) == (h & (1 << i) != 0));
+        }
+    }
+
+    #[test]
+    fn one_head_per_source_row() {
+        heads_cover_the_rows::<D3Q15>();
+        heads_cover_the_rows::<D3Q19>();
+        heads_cover_the_rows::<D3Q27>();
+    }
 }
