@@ -21,6 +21,7 @@ pub fn force_torque<L: Lattice>(
     body: &BodyMotion,
     nodes: &[BoundaryNode],
     psi_ref: f64,
+    constant_wall: bool,
 ) -> ([f64; 3], [f64; 3]) {
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let mut force = [0.0; 3];
@@ -32,8 +33,7 @@ pub fn force_torque<L: Lattice>(
     }
     let n = [grid.nx, grid.ny, grid.nz];
     for &b in nodes {
-        // The excess over a uniform fluid at ψ_ref (CouplingParams::reference_density).
-        let psi_x = psi[b.fluid as usize] - psi_ref;
+        let psi_x = psi[b.fluid as usize];
         let [x, y, z] = b.pos.map(|c| c as usize);
         // Neighbours by a fixed offset away from the periodic seams.
         let interior = (0..3).all(|a| b.pos[a] >= 1 && (b.pos[a] as usize) + 1 < n[a]);
@@ -44,7 +44,13 @@ pub fn force_torque<L: Lattice>(
             } else {
                 grid.neighbor(x, y, z, e)
             };
-            let fl = link_force::<L>(g, psi_x, psi[s], i);
+            // The excess over a uniform fluid at ψ_ref (CouplingParams::reference_density),
+            // whose solids take ψ_w (constant wall) or ψ_ref (neutral wetting).
+            let fl = if constant_wall {
+                link_force::<L>(g, psi_x - psi_ref, psi[s], i)
+            } else {
+                link_force::<L>(g, psi_x * psi[s] - psi_ref * psi_ref, 1.0, i)
+            };
             let t = cross(lever(b.midpoint::<L>(i), body.center, dims), fl);
             for a in 0..3 {
                 force[a] += fl[a];

@@ -95,8 +95,15 @@ fn check(rule: MomentumRule, rho_wall: f64) {
             rule,
             2.0,
         );
-        let (fs, ts) =
-            shan_chen_solid::force_torque::<D3Q15>(&grid, fluid.psi(), sc.g, m, &nodes, psi_ref);
+        let (fs, ts) = shan_chen_solid::force_torque::<D3Q15>(
+            &grid,
+            fluid.psi(),
+            sc.g,
+            m,
+            &nodes,
+            psi_ref,
+            sc.wall_psi_is_constant(),
+        );
         let got = cp.exchange_forces()[p];
         let got_sc = cp.shan_chen_forces()[p];
         // Round-off of sums over ~10³ links of terms up to the scale: 1e-12 of it is

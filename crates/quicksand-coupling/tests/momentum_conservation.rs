@@ -1,7 +1,9 @@
 //! Invariant: in a closed periodic box (no body force, no walls) the momentum of fluid
 //! plus grains is conserved to round-off by the coupled step — momentum exchange counted
 //! from the populations the bounce-back reflects, covered/uncovered nodes accounted, the
-//! Shan–Chen fluid–solid force given back to the grain.
+//! Shan–Chen fluid–solid force given back to the grain. Also with a vapour bubble at a
+//! neutral-wetting grain and the force measured against a reference liquid (as the
+//! scenarios run): the reference's part must cancel over the grain's surface.
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame};
 use quicksand_dem::{Dem, DemParams, Domain, Particles};
@@ -9,8 +11,18 @@ use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 
-fn closed_box(shan_chen: bool) -> CoupledSystem<D3Q15, f64> {
+#[derive(Clone, Copy, PartialEq)]
+enum Case {
+    Plain,
+    /// Shan–Chen, uniform liquid, wetting grain (ρ_w = 1.5).
+    Wetting,
+    /// Shan–Chen, neutral wetting, a bubble cut by the grain, reference density ρ_l.
+    NeutralBubble,
+}
+
+fn closed_box(case: Case) -> CoupledSystem<D3Q15, f64> {
     let n = 24;
+    let shan_chen = case != Case::Plain;
     let rho_l = if shan_chen { 2.0 } else { 1.0 };
     let units = Units::from_tau(
         &UnitsParams {
@@ -61,14 +73,32 @@ fn closed_box(shan_chen: bool) -> CoupledSystem<D3Q15, f64> {
                     psi0: 1.0,
                     rho0: 1.0,
                 },
-                rho_wall: 1.5,
+                rho_wall: if case == Case::NeutralBubble {
+                    -1.0
+                } else {
+                    1.5
+                },
             }),
             accel: [0.0; 3],
             top_density: None,
         },
     )
     .unwrap();
-    fluid.init_with(|_, _, _| (rho_l, [0.0; 3]));
+    let grain = [0.3 * n as f64, 0.5 * n as f64, 0.45 * n as f64];
+    fluid.init_with(|x, y, z| {
+        if case != Case::NeutralBubble {
+            return (rho_l, [0.0; 3]);
+        }
+        // Vapour (0.09) inside radius 5 about a centre 4 nodes from the grain's.
+        let p = [
+            x as f64 - grain[0] - 4.0,
+            y as f64 - grain[1],
+            z as f64 - grain[2],
+        ];
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        let rho = 0.09 + (rho_l - 0.09) * 0.5 * (1.0 + ((r - 5.0) / 1.5).tanh());
+        (rho, [0.0; 3])
+    });
     CoupledSystem::new(
         fluid,
         dem,
@@ -79,14 +109,15 @@ fn closed_box(shan_chen: bool) -> CoupledSystem<D3Q15, f64> {
         // The implicit drag trades exact conservation for stability (CouplingParams).
         CouplingParams {
             implicit_drag: false,
+            reference_density: (case == Case::NeutralBubble).then_some(rho_l),
             ..CouplingParams::default()
         },
     )
     .unwrap()
 }
 
-fn check(shan_chen: bool) {
-    let mut sys = closed_box(shan_chen);
+fn check(case: Case) {
+    let mut sys = closed_box(case);
     let p0 = sys.total_momentum_lu();
     let scale = p0.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let mut covered = 0;
@@ -112,10 +143,15 @@ fn check(shan_chen: bool) {
 
 #[test]
 fn fluid_plus_grain_momentum_is_conserved() {
-    check(false);
+    check(Case::Plain);
 }
 
 #[test]
 fn momentum_is_conserved_with_shan_chen_wetting_grain() {
-    check(true);
+    check(Case::Wetting);
+}
+
+#[test]
+fn momentum_is_conserved_with_a_bubble_at_a_neutral_grain() {
+    check(Case::NeutralBubble);
 }
