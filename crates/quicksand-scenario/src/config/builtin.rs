@@ -133,6 +133,7 @@ pub fn paper(s: f64) -> Config {
             target_saturation: s,
             diameter_nodes: 60.0,
             depths_m_prototype: Vec::new(),
+            top_pressure: "laplace".into(),
         },
         motion: Motion {
             kind: "ramped-sine".into(),

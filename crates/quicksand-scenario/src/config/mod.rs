@@ -178,6 +178,12 @@ pub struct Bubbles {
     pub diameter_nodes: f64,
     /// Prototype depths (m) at which bubbles are placed; empty: spread evenly.
     pub depths_m_prototype: Vec<f64>,
+    /// Pressure of the top face's liquid reservoir when there are bubbles: `laplace`
+    /// (default) — the liquid pressure a vapour bubble of `diameter_nodes` is in
+    /// equilibrium with, p_coex − 2σ/R · ρ_l/(ρ_l − ρ_v) (Young–Laplace with the vapour
+    /// pressure's own shift, Gibbs–Thomson); `coexistence` — the flat interface's
+    /// pressure, at which every bubble condenses (SPEC §9).
+    pub top_pressure: String,
 }
 
 /// Base motion along x.
@@ -516,6 +522,12 @@ impl Config {
             4.0,
             1000.0,
             "a bubble needs several nodes across its interface",
+        )?;
+        one_of(
+            "bubbles.top_pressure",
+            &b.top_pressure,
+            &["laplace", "coexistence"],
+            "pressure of the top face's reservoir with bubbles",
         )?;
         for (i, &z) in b.depths_m_prototype.iter().enumerate() {
             positive(

@@ -119,6 +119,10 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
         "prototype depths (m) of the bubbles; empty: spread through the deposit",
     ),
     (
+        "bubbles.top_pressure",
+        "top face's liquid pressure with bubbles: laplace (in equilibrium with a bubble of diameter_nodes) | coexistence (flat interface; bubbles condense)",
+    ),
+    (
         "motion",
         "base motion along x, applied to the base wall (grains and fluid)",
     ),

@@ -6,6 +6,7 @@ use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Particles, Wall, G0};
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::Collision;
+use quicksand_lbm::lattice::CS2;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
 use quicksand_lbm::verify::coexistence::{equilibrate_slab, mean_field};
@@ -66,13 +67,64 @@ pub(crate) fn fluid_state<L: Lattice>(
         // Negative: the fluid's virtual-density (neutral) wetting.
         _ => -1.0,
     };
+    let b = &cfg.bubbles;
+    let rho_top = if b.target_saturation < 1.0 && b.top_pressure == "laplace" {
+        let shift = laplace_liquid_shift(
+            slab.rho_liquid,
+            slab.rho_vapor,
+            slab.surface_tension,
+            0.5 * b.diameter_nodes,
+        );
+        liquid_density_at(&pot, g, slab.rho_liquid, shift)?
+    } else {
+        slab.rho_liquid
+    };
     Ok(FluidState {
         rho_liquid: slab.rho_liquid,
         rho_vapor: slab.rho_vapor,
         surface_tension_lu: slab.surface_tension,
-        rho_top: slab.rho_liquid,
+        rho_top,
         rho_wall,
     })
+}
+
+/// How far below the flat-interface coexistence pressure the liquid around a vapour
+/// bubble of radius `r` stands in equilibrium: Young–Laplace p_v − p_l = 2σ/r with both
+/// phases at one chemical potential (δp_l/ρ_l = δp_v/ρ_v, Gibbs–Thomson), so
+/// δp_l = −(2σ/r) ρ_l/(ρ_l − ρ_v). Lattice units.
+pub(crate) fn laplace_liquid_shift(rho_l: f64, rho_v: f64, sigma: f64, r: f64) -> f64 {
+    -2.0 * sigma / r * rho_l / (rho_l - rho_v)
+}
+
+/// The liquid density whose EOS pressure p = c_s² ρ + (G c_s²/2) ψ² is p(ρ_l) + `dp`
+/// (Newton's method from ρ_l on the liquid branch); an error when `dp` would take the
+/// liquid past its spinodal.
+pub(crate) fn liquid_density_at(
+    pot: &Potential,
+    g: f64,
+    rho_l: f64,
+    dp: f64,
+) -> Result<f64, RunError> {
+    let p = |r: f64| CS2 * r + 0.5 * g * CS2 * pot.psi(r, g).powi(2);
+    let target = p(rho_l) + dp;
+    let mut r = rho_l;
+    for _ in 0..50 {
+        let h = 1e-6 * r;
+        let slope = (p(r + h) - p(r - h)) / (2.0 * h);
+        if !(slope > 0.0) {
+            break;
+        }
+        let step = (p(r) - target) / slope;
+        r -= step;
+        if step.abs() < 1e-14 * r {
+            return Ok(r);
+        }
+    }
+    Err(RunError::Setup(format!(
+        "bubbles.top_pressure = \"laplace\": no liquid density has the pressure of a bubble of \
+         bubbles.diameter_nodes (shift {dp:.3e} lattice units from coexistence): choose larger \
+         bubbles or top_pressure = \"coexistence\""
+    )))
 }
 
 /// Pluviates the deposit and rebuilds its solver at the run's time step and contact law;
@@ -416,4 +468,40 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
 /// Derived quantities with the runner's own context (re-exported for the run record).
 pub(crate) fn derive(cfg: &Config) -> Result<Derived, RunError> {
     Ok(derived::derive(cfg)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const EXP: Potential = Potential::Exponential {
+        psi0: 1.0,
+        rho0: 1.0,
+    };
+
+    #[test]
+    fn reservoir_density_has_the_bubbles_liquid_pressure() {
+        // The demo's fluid (G = −5.2, Guo, τ = 0.79): ρ_l 2.0366, ρ_v 0.0901, σ 0.0473,
+        // bubbles of 30 nodes.
+        let (g, rl, rv, sigma) = (-5.2, 2.0366, 0.0901, 0.0473);
+        let dp = laplace_liquid_shift(rl, rv, sigma, 15.0);
+        // 2σ/R = 0.00631, times ρ_l/(ρ_l − ρ_v) = 1.046.
+        assert!((dp + 2.0 * sigma / 15.0 * 1.0463).abs() < 1e-5, "{dp}");
+        let r = liquid_density_at(&EXP, g, rl, dp).unwrap();
+        let p = |r: f64| CS2 * r + 0.5 * g * CS2 * EXP.psi(r, g).powi(2);
+        // Newton to 1e-14 of ρ: the pressure matches to round-off of p (~1e-16).
+        assert!((p(r) - p(rl) - dp).abs() < 1e-13, "{}", p(r) - p(rl) - dp);
+        // Below ρ_l by about dp/(dp/dρ) with dp/dρ = c_s² (1 + G ψ e^(−ρ)) = 0.137 at ρ_l,
+        // 0.048; dp/dρ falls towards the spinodal, so the step is a little larger (0.0498
+        // measured): within 5 % of the linear estimate.
+        let slope = CS2 * (1.0 + g * EXP.psi(rl, g) * (-rl).exp());
+        let linear = -dp / slope;
+        assert!(rl - r > linear && rl - r < 1.05 * linear, "{r} vs {linear}");
+    }
+
+    #[test]
+    fn a_shift_past_the_spinodal_is_refused() {
+        let e = liquid_density_at(&EXP, -5.2, 2.0366, -0.5).unwrap_err();
+        assert!(e.to_string().contains("bubbles.top_pressure"), "{e}");
+    }
 }
