@@ -111,7 +111,7 @@ pub(crate) fn liquid_density_at(
     for _ in 0..50 {
         let h = 1e-6 * r;
         let slope = (p(r + h) - p(r - h)) / (2.0 * h);
-        if !(slope > 0.0) {
+        if slope.is_nan() || slope <= 0.0 {
             break;
         }
         let step = (p(r) - target) / slope;
