@@ -71,6 +71,13 @@ fn values_out_of_range_name_key_and_range() {
         e.contains("fluid.lattice") && e.contains("d3q15 | d3q19 | d3q27"),
         "{e}"
     );
+    let e = load_str("[bubbles]\ntop_pressure = \"open\"\n", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bubbles.top_pressure") && e.contains("laplace | coexistence"),
+        "{e}"
+    );
 }
 
 #[test]
