@@ -3,7 +3,8 @@
 //! from the populations the bounce-back reflects, covered/uncovered nodes accounted, the
 //! Shan–Chen fluid–solid force given back to the grain. Also with a vapour bubble at a
 //! neutral-wetting grain and the force measured against a reference liquid (as the
-//! scenarios run): the reference's part must cancel over the grain's surface.
+//! scenarios run): the reference's part must cancel over the grain's surface — and that
+//! case gives the same bits with one thread and with three.
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame};
 use quicksand_dem::{Dem, DemParams, Domain, Particles};
@@ -154,4 +155,31 @@ fn momentum_is_conserved_with_shan_chen_wetting_grain() {
 #[test]
 fn momentum_is_conserved_with_a_bubble_at_a_neutral_grain() {
     check(Case::NeutralBubble);
+}
+
+/// The same bubble case with one and with three threads: the neutral walls' ψ and the
+/// Shan–Chen pass are summed plane by plane in a fixed order, so the grain and the fluid
+/// come out bit for bit the same.
+#[test]
+fn the_bubble_case_does_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sys = closed_box(Case::NeutralBubble);
+                for _ in 0..60 {
+                    sys.step().unwrap();
+                }
+                let p = sys.dem.particles();
+                (sys.total_momentum_lu(), p.x[0], p.v[0], p.w[0])
+            })
+    };
+    let (a, b) = (run(1), run(3));
+    let bits = |v: [f64; 3]| v.map(f64::to_bits);
+    assert_eq!(bits(a.0), bits(b.0), "momentum {:?} vs {:?}", a.0, b.0);
+    assert_eq!(bits(a.1), bits(b.1), "position");
+    assert_eq!(bits(a.2), bits(b.2), "velocity");
+    assert_eq!(bits(a.3), bits(b.3), "spin");
 }
