@@ -114,12 +114,8 @@ impl LinkParams {
 
 /// The Shan–Chen solid force of the links of row (y, z) into `plane` for neutral wetting:
 /// ψ of fluid node x of the row from `psi_x(x)`, of solid node s from `psi_s(s)`. Each
-/// link gives G (ψ_x ψ_s − ψ_ref²) w_i e_i: the pair force the fluid node receives,
-/// reversed, less the uniform reference fluid's part, which sums to zero over a closed
-/// surface. (Subtracting ψ_ref ψ_s instead, as the constant wall does with its single
-/// ψ_w, would not: the solids' ψ varies from node to node, and the difference,
-/// G ψ_ref Σ ψ_s w_i e_i, is a force on the grains that the fluid never feels — it
-/// propelled the grains, and with them the pore fluid, round the periodic box.)
+/// link gives G (ψ_x ψ_s − ψ_ref²) w_i e_i ([`shan_chen_solid::pair_excess`]): the pair
+/// force the fluid node receives, reversed, less the uniform reference fluid's part.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn shan_chen_row<L: Lattice>(
@@ -142,7 +138,6 @@ fn shan_chen_row<L: Lattice>(
             continue;
         }
         let px = psi_x(x);
-        let ref2 = lp.psi_ref * lp.psi_ref;
         while m != 0 {
             let j = m.trailing_zeros() as usize;
             m &= m - 1;
@@ -154,7 +149,8 @@ fn shan_chen_row<L: Lattice>(
             let acc = acc_of(plane, slot, p);
             let body = &bodies[lp.first as usize + p];
             let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-            let fl = shan_chen_solid::link_force::<L>(g_sc, px * psi_s(s) - ref2, 1.0, i);
+            let pair = shan_chen_solid::pair_excess(px, psi_s(s), lp.psi_ref, false);
+            let fl = shan_chen_solid::link_force::<L>(g_sc, pair, i);
             let t = cross(r, fl);
             for c in 0..3 {
                 acc.sc_force[c] += fl[c];

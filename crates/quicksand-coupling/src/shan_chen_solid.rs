@@ -44,13 +44,8 @@ pub fn force_torque<L: Lattice>(
             } else {
                 grid.neighbor(x, y, z, e)
             };
-            // The excess over a uniform fluid at ψ_ref (CouplingParams::reference_density),
-            // whose solids take ψ_w (constant wall) or ψ_ref (neutral wetting).
-            let fl = if constant_wall {
-                link_force::<L>(g, psi_x - psi_ref, psi[s], i)
-            } else {
-                link_force::<L>(g, psi_x * psi[s] - psi_ref * psi_ref, 1.0, i)
-            };
+            // The excess over a uniform fluid at ψ_ref (CouplingParams::reference_density).
+            let fl = link_force::<L>(g, pair_excess(psi_x, psi[s], psi_ref, constant_wall), i);
             let t = cross(lever(b.midpoint::<L>(i), body.center, dims), fl);
             for a in 0..3 {
                 force[a] += fl[a];
@@ -61,11 +56,25 @@ pub fn force_torque<L: Lattice>(
     (force, torque)
 }
 
-/// The Shan–Chen pair force the grain receives from link i: G ψ_x w_i ψ_s e_i, with ψ_x
-/// the fluid node's ψ (less the reference) and ψ_s the solid node's.
+/// A link's ψ product ψ_x ψ_s less the uniform reference fluid's, whose part sums to zero
+/// over a closed surface: (ψ_x − ψ_ref) ψ_s when every solid carries the one ψ_w (a
+/// constant wall), ψ_x ψ_s − ψ_ref² when the solids take their fluid neighbours' ψ
+/// (neutral wetting; there the solids' ψ varies, and subtracting ψ_ref ψ_s would leave
+/// G ψ_ref Σ ψ_s w_i e_i on the grain, a force the fluid never feels).
 #[inline]
-pub(crate) fn link_force<L: Lattice>(g: f64, psi_x: f64, psi_s: f64, i: usize) -> [f64; 3] {
-    let m = g * psi_x * L::W[i] * psi_s;
+pub(crate) fn pair_excess(psi_x: f64, psi_s: f64, psi_ref: f64, constant_wall: bool) -> f64 {
+    if constant_wall {
+        (psi_x - psi_ref) * psi_s
+    } else {
+        psi_x * psi_s - psi_ref * psi_ref
+    }
+}
+
+/// The Shan–Chen pair force the grain receives from link i: G w_i e_i times the link's
+/// [`pair_excess`].
+#[inline]
+pub(crate) fn link_force<L: Lattice>(g: f64, pair: f64, i: usize) -> [f64; 3] {
+    let m = g * pair * L::W[i];
     let e = L::EF[i];
     [0, 1, 2].map(|a| m * e[a])
 }

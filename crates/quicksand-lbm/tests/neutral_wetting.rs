@@ -6,7 +6,7 @@
 //! `tests/momentum_conservation.rs`.)
 
 use quicksand_lbm::multiphase::eos::Potential;
-use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
+use quicksand_lbm::{Fluid, FluidParams, Grid, ShanChen, D3Q15};
 
 /// Flat-interface coexistence densities of G = −5.2, ψ = 1 − e^(−ρ), Guo, τ = 1
 /// (`tests/coexistence_case.rs`), rounded: only the initial state uses them.
@@ -14,9 +14,8 @@ const RHO_L: f64 = 2.04;
 const RHO_V: f64 = 0.09;
 
 fn params(rho_wall: f64) -> FluidParams {
+    // BGK τ = 1 with Guo forcing.
     FluidParams {
-        collision: Collision::Bgk { tau: 1.0 },
-        forcing: Forcing::Guo,
         shan_chen: Some(ShanChen {
             g: -5.2,
             potential: Potential::Exponential {
@@ -25,8 +24,7 @@ fn params(rho_wall: f64) -> FluidParams {
             },
             rho_wall,
         }),
-        accel: [0.0; 3],
-        top_density: None,
+        ..FluidParams::bgk(1.0)
     }
 }
 

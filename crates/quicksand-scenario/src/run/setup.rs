@@ -6,7 +6,6 @@ use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Particles, Wall, G0};
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::Collision;
-use quicksand_lbm::lattice::CS2;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
 use quicksand_lbm::verify::coexistence::{equilibrate_slab, mean_field};
@@ -96,7 +95,7 @@ pub(crate) fn laplace_liquid_shift(rho_l: f64, rho_v: f64, sigma: f64, r: f64) -
     -2.0 * sigma / r * rho_l / (rho_l - rho_v)
 }
 
-/// The liquid density whose EOS pressure p = c_s² ρ + (G c_s²/2) ψ² is p(ρ_l) + `dp`
+/// The liquid density whose bulk pressure ([`Potential::pressure`]) is p(ρ_l) + `dp`
 /// (Newton's method from ρ_l on the liquid branch); an error when `dp` would take the
 /// liquid past its spinodal.
 pub(crate) fn liquid_density_at(
@@ -105,16 +104,14 @@ pub(crate) fn liquid_density_at(
     rho_l: f64,
     dp: f64,
 ) -> Result<f64, RunError> {
-    let p = |r: f64| CS2 * r + 0.5 * g * CS2 * pot.psi(r, g).powi(2);
-    let target = p(rho_l) + dp;
+    let target = pot.pressure(rho_l, g) + dp;
     let mut r = rho_l;
     for _ in 0..50 {
-        let h = 1e-6 * r;
-        let slope = (p(r + h) - p(r - h)) / (2.0 * h);
+        let slope = pot.dp_drho(r, g);
         if slope.is_nan() || slope <= 0.0 {
             break;
         }
-        let step = (p(r) - target) / slope;
+        let step = (pot.pressure(r, g) - target) / slope;
         r -= step;
         if step.abs() < 1e-14 * r {
             return Ok(r);
@@ -488,13 +485,13 @@ mod tests {
         // 2σ/R = 0.00631, times ρ_l/(ρ_l − ρ_v) = 1.046.
         assert!((dp + 2.0 * sigma / 15.0 * 1.0463).abs() < 1e-5, "{dp}");
         let r = liquid_density_at(&EXP, g, rl, dp).unwrap();
-        let p = |r: f64| CS2 * r + 0.5 * g * CS2 * EXP.psi(r, g).powi(2);
+        let p = |r: f64| EXP.pressure(r, g);
         // Newton to 1e-14 of ρ: the pressure matches to round-off of p (~1e-16).
         assert!((p(r) - p(rl) - dp).abs() < 1e-13, "{}", p(r) - p(rl) - dp);
         // Below ρ_l by about dp/(dp/dρ) with dp/dρ = c_s² (1 + G ψ e^(−ρ)) = 0.137 at ρ_l,
         // 0.048; dp/dρ falls towards the spinodal, so the step is a little larger (0.0498
         // measured): within 5 % of the linear estimate.
-        let slope = CS2 * (1.0 + g * EXP.psi(rl, g) * (-rl).exp());
+        let slope = EXP.dp_drho(rl, g);
         let linear = -dp / slope;
         assert!(rl - r > linear && rl - r < 1.05 * linear, "{r} vs {linear}");
     }
