@@ -1,7 +1,7 @@
 //! The fluid solver: state (populations, solid map, body motions), parameters and
 //! scratch kept apart; one `step` runs ψ pass → fused stream/collide → pressure face.
 
-use crate::boundary::bounce_back::{self, LinkHook, NoHook, Staging};
+use crate::boundary::bounce_back::{self, LinkHook, LinkPlane, NoHook, Restaging, Staging};
 use crate::boundary::{pressure, BodyMotion, FLUID};
 use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq;
@@ -124,6 +124,8 @@ pub struct Fluid<L: Lattice, T: Real> {
     staging_busy_s: f64,
     /// Density Σ f* of each fluid node next to a solid, from the last staging.
     near_rho: Vec<f64>,
+    /// The links of the last staging, plane by plane, for the step's restaging.
+    staged_links: Vec<LinkPlane>,
     rho: Vec<f64>,
     u: Vec<[f64; 3]>,
     _lattice: std::marker::PhantomData<L>,
@@ -144,6 +146,14 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             ));
         }
         let n = grid.n();
+        // The staging records slots as u32 and nodes as u16 (`bounce_back::Relink`).
+        if L::Q * n > u32::MAX as usize || [grid.nx, grid.ny, grid.nz].iter().any(|&d| d > 65535) {
+            return Err(LbmError::invalid(
+                "nodes",
+                format!("{} x {} x {}", grid.nx, grid.ny, grid.nz),
+                "Q * nodes < 2^32 and each extent <= 65535",
+            ));
+        }
         let mut fl = Self {
             grid,
             params,
@@ -167,6 +177,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             restage: false,
             staging_busy_s: 0.0,
             near_rho: vec![0.0; n],
+            staged_links: vec![LinkPlane::default(); grid.nz],
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
             _lattice: std::marker::PhantomData,
@@ -455,7 +466,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
     /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
     fn stage_and_psi<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
-        let staging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, false);
+        let staging = Staging::new(
+            &self.links,
+            &self.bodies,
+            &mut self.near_rho,
+            &mut self.staged_links,
+        );
         let planes = if self.params.shan_chen.is_none() {
             bounce_back::stage::<L, T, H>(
                 &self.grid,
@@ -548,7 +564,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             self.params.forcing.code()
         };
         let g = sc.map(|s| s.g).unwrap_or(0.0);
-        let restaging = Staging::new(&self.links, &self.bodies, &mut self.near_rho, true);
+        let restaging = Restaging::new(&self.bodies, &self.staged_links);
         let staging = restage.then_some(&restaging);
         let inp = StepInput {
             grid: self.grid,

@@ -15,7 +15,9 @@
 
 use rayon::prelude::*;
 
-use crate::boundary::bounce_back::{source_rows, stage_row, LinkHook, NoHook, PsiRow, Staging};
+use crate::boundary::bounce_back::{
+    restage_row, source_rows, stage_row, LinkHook, PsiRow, Restaging, Staging,
+};
 
 use crate::boundary::FLUID;
 use crate::collision::avx512;
@@ -229,7 +231,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
     dst: &mut [T],
     moments: Option<&Moments<'_>>,
-    staging: Option<&Staging<'_>>,
+    restaging: Option<&Restaging<'_>>,
 ) {
     let grid = inp.grid;
     assert_eq!(dst.len(), L::Q * grid.n());
@@ -239,32 +241,20 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     (0..grid.nz).into_par_iter().for_each(|z| {
         let mut staged = 0u128;
         for y in 0..grid.ny {
-            if let Some(st) = staging {
+            if let Some(rs) = restaging {
                 if inp.row_flagged[grid.row(y, z)] {
                     let t = Instant::now();
                     // SAFETY: the row's own links; the slots they write are pulled by
                     // the row's own nodes alone, next.
-                    unsafe {
-                        stage_row::<L, T, NoHook>(
-                            &grid,
-                            inp.src,
-                            inp.owner,
-                            st,
-                            &NoHook,
-                            &mut (),
-                            &mut (),
-                            y,
-                            z,
-                        )
-                    };
+                    unsafe { restage_row::<L, T>(&grid, inp.src, rs, y, z) };
                     staged += t.elapsed().as_nanos();
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
         }
-        if let Some(st) = staging {
-            st.add_busy_ns(staged as u64);
+        if let Some(rs) = restaging {
+            rs.add_busy_ns(staged as u64);
         }
     });
 }
@@ -524,6 +514,8 @@ pub(crate) fn psi_pass<
                 let mut staged = 0u128;
                 let mut psi_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
+                // SAFETY: plane z is this task's.
+                unsafe { staging.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
                         let t = Instant::now();

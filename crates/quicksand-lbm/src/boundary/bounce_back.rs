@@ -40,36 +40,81 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 
 /// What staging the bounce-back needs besides the populations: the link masks
 /// (`links[x]`, bit i: source x − e_i solid; set only at fluid nodes next to a solid),
-/// the bodies' motions, and where each near node's density goes (or, with `rho_known`,
-/// comes from).
+/// the bodies' motions, where each near node's density goes, and the per-plane lists in
+/// which every staged link is recorded for a [`Restaging`] of the same step.
 pub(crate) struct Staging<'a> {
     pub links: &'a [u32],
     pub bodies: &'a [BodyMotion],
     near_rho: SyncPtr<f64>,
-    rho_known: bool,
+    record: SyncPtr<LinkPlane>,
+    planes: usize,
     /// Thread-summed time of the staged rows, ns.
     busy_ns: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
+/// One staged link as [`Restaging`] needs it (32 bytes): the solid slot written, the
+/// body that owns it, f*_ī(x), the node's density, the node x and the direction i the
+/// bounced population arrives along.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Relink {
+    slot: u32,
+    body: u32,
+    f_out: f64,
+    rho: f64,
+    node: [u16; 3],
+    dir: u16,
+}
+
+/// The links of one plane z as staged, row by row.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct LinkPlane {
+    links: Vec<Relink>,
+    /// Per row y: the range of its links in `links` (set for the rows staged).
+    rows: Vec<(u32, u32)>,
+}
+
+impl LinkPlane {
+    /// The links recorded for row `y`.
+    #[inline]
+    fn row(&self, y: usize) -> &[Relink] {
+        let (a, b) = self.rows[y];
+        &self.links[a as usize..b as usize]
+    }
+}
+
 impl<'a> Staging<'a> {
-    /// `rho_known`: only the motions changed since the last staging, whose densities
-    /// `near_rho` still holds.
+    /// A staging that records its links into `record` (one [`LinkPlane`] per plane z).
     pub(crate) fn new(
         links: &'a [u32],
         bodies: &'a [BodyMotion],
         near_rho: &'a mut [f64],
-        rho_known: bool,
+        record: &'a mut [LinkPlane],
     ) -> Self {
         assert_eq!(near_rho.len(), links.len());
         Self {
             links,
             bodies,
             near_rho: SyncPtr(near_rho.as_mut_ptr()),
-            rho_known,
+            record: SyncPtr(record.as_mut_ptr()),
+            planes: record.len(),
             busy_ns: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
+    }
+
+    /// Starts the record of plane `z` (its rows `ny`), forgetting the last one.
+    ///
+    /// # Safety
+    /// Only the task that stages plane z calls this or stages rows of plane z.
+    #[inline]
+    pub(crate) unsafe fn begin_plane(&self, z: usize, ny: usize) {
+        assert!(z < self.planes);
+        // SAFETY: plane z's record is this task's (the caller's contract).
+        let rec = unsafe { &mut *self.record.0.add(z) };
+        rec.links.clear();
+        rec.rows.clear();
+        rec.rows.resize(ny, (0, 0));
     }
 
     /// Adds the time since `t` to the staging's busy time (once per plane).
@@ -87,6 +132,70 @@ impl<'a> Staging<'a> {
     /// Thread-summed time spent staging, s.
     pub(crate) fn busy_s(&self) -> f64 {
         self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+}
+
+/// A second staging of the same step after the bodies' motions changed (the populations
+/// and the ownership unchanged): each link recorded by the step's [`Staging`] gets its
+/// slot rewritten with the moving-wall term of the body's new motion — the value the
+/// first staging would have written with it, bit for bit, without visiting the link
+/// masks, owners or populations again.
+pub(crate) struct Restaging<'a> {
+    pub bodies: &'a [BodyMotion],
+    planes: &'a [LinkPlane],
+    busy_ns: AtomicU64,
+}
+
+impl<'a> Restaging<'a> {
+    pub(crate) fn new(bodies: &'a [BodyMotion], planes: &'a [LinkPlane]) -> Self {
+        Self {
+            bodies,
+            planes,
+            busy_ns: AtomicU64::new(0),
+        }
+    }
+
+    /// Adds `ns` to the restaging's busy time.
+    #[inline]
+    pub(crate) fn add_busy_ns(&self, ns: u64) {
+        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    }
+
+    /// Thread-summed time spent restaging, s.
+    pub(crate) fn busy_s(&self) -> f64 {
+        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+}
+
+/// Restages the links of row (y, z) that the step's first staging recorded.
+///
+/// # Safety
+/// As [`stage_row`]: no other task reads or writes the slots of the row's links.
+#[inline]
+pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    rs: &Restaging<'_>,
+    y: usize,
+    z: usize,
+) {
+    let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
+    for l in rs.planes[z].row(y) {
+        let body = &rs.bodies[l.body as usize];
+        let v = if body.velocity != [0.0; 3] || body.omega != [0.0; 3] {
+            // The same operations as `stage_row` with this motion.
+            let lever = if body.omega != [0.0; 3] {
+                let at = l.node.map(usize::from);
+                body.lever(link_point::<L>(at, l.dir as usize), dims)
+            } else {
+                [0.0; 3]
+            };
+            l.f_out + ladd_term::<L>(l.dir as usize, l.rho, body.velocity_with_lever(lever))
+        } else {
+            l.f_out
+        };
+        // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
+        unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
     }
 }
 
@@ -161,11 +270,10 @@ pub struct LinkAt {
 /// of `links[x]`), writes f*_ī(x) plus the moving-wall term of the body
 /// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
 /// ρ(x) = Σ_k f*_k(x) (summed in k order) goes to `near_rho[x]`, for the momentum
-/// exchange; with `rho_known` (a restaging after the bodies' motions changed, the
-/// populations unchanged) it is read from there instead of summed again. The
-/// stream–collide step and the ψ pass then pull every fluid node alike, with no
-/// bounce-back branch; they stage row by row themselves (their `staging` argument),
-/// this standalone pass serves a fluid without a ψ pass.
+/// exchange. Every link is recorded ([`Relink`]) for the step's [`Restaging`] once the
+/// bodies' motions changed. The stream–collide step and the ψ pass then pull every fluid
+/// node alike, with no bounce-back branch; the ψ pass stages row by row itself (its
+/// `staging` argument), this standalone pass serves a fluid without a ψ pass.
 ///
 /// Slot (i, s) is the pull source of exactly one node, s + e_i, so no two links write the
 /// same slot; the pass reads only fluid nodes and writes only solid ones, so planes run
@@ -191,6 +299,8 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
             |scratch, z| {
                 let mut plane = hook.plane();
                 let t = Instant::now();
+                // SAFETY: plane z is this task's.
+                unsafe { st.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if row_flagged[grid.row(y, z)] {
                         // SAFETY: rows write disjoint slots and read only fluid nodes.
@@ -213,7 +323,8 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
 ///
 /// # Safety
 /// No other task reads or writes the slots the row's links fill (those its own nodes
-/// pull) or writes its nodes' populations; `near_rho` of the row is this task's.
+/// pull) or writes its nodes' populations; `near_rho` of the row and the record of plane
+/// z ([`Staging::begin_plane`] called for this pass) are this task's.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
@@ -234,6 +345,9 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     if y + 1 < grid.ny {
         prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z);
     }
+    // SAFETY: plane z's record is this task's.
+    let rec = unsafe { &mut *st.record.0.add(z) };
+    let start = rec.links.len() as u32;
     for x in 0..grid.nx {
         let id = base + x;
         // Links are set only at fluid nodes next to a solid.
@@ -244,13 +358,8 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         // SAFETY: a slot of fluid node `id`, which no staging writes.
         let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
         // SAFETY: node `id` belongs to this task's row.
-        let rho = if st.rho_known {
-            unsafe { st.near_rho.0.add(id).read() }
-        } else {
-            let rho: f64 = (0..L::Q).map(column).sum();
-            unsafe { st.near_rho.write(id, rho) };
-            rho
-        };
+        let rho: f64 = (0..L::Q).map(column).sum();
+        unsafe { st.near_rho.write(id, rho) };
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
@@ -293,8 +402,17 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             unsafe { pops.write(si, T::from_f64(v)) };
+            rec.links.push(Relink {
+                slot: si as u32,
+                body: b,
+                f_out,
+                rho,
+                node: [x as u16, y as u16, z as u16],
+                dir: i as u16,
+            });
         }
     }
+    rec.rows[y] = (start, rec.links.len() as u32);
 }
 
 /// The midpoint x − e_i/2 of the link along which a population arrives at `at`.
@@ -305,7 +423,7 @@ fn link_point<L: Lattice>(at: [usize; 3], i: usize) -> [f64; 3] {
 }
 
 /// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's link masks and
-/// densities (read with `rho_known`, written otherwise), its own populations (the pull of
+/// densities (written), its own populations (the pull of
 /// the pass reads the neighbours' rows, not these) and the owners of its links' source
 /// rows.
 #[inline(always)]
