@@ -419,8 +419,7 @@ impl FluidGrainCoupling {
             timed(&mut times.momentum_exchange, || {
                 let inp = link_pass::ShanChenInput {
                     grid: fluid.grid(),
-                    owner: fluid.owner(),
-                    links: fluid.node_links(),
+                    staged: fluid.staged_links(),
                     bodies: fluid.bodies(),
                     psi: fluid.psi(),
                     g: s.g,

@@ -21,9 +21,8 @@
 
 use rayon::prelude::*;
 
-use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook, PsiRow};
+use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
-use quicksand_lbm::prefetch::prefetch_lines;
 use quicksand_lbm::{Grid, Lattice, Real};
 
 use crate::momentum_exchange::{
@@ -78,9 +77,8 @@ pub(crate) struct LinkParams {
 /// The fluid's state the Shan–Chen pass reads (as of [`quicksand_lbm::Fluid::prepare`]).
 pub(crate) struct ShanChenInput<'a> {
     pub grid: Grid,
-    pub owner: &'a [u32],
-    /// `Fluid::node_links`: set only at fluid nodes next to a solid.
-    pub links: &'a [u32],
+    /// `Fluid::staged_links`: the links of the prepare's staging, plane by plane.
+    pub staged: &'a [LinkPlane],
     pub bodies: &'a [BodyMotion],
     pub psi: &'a [f64],
     /// Shan–Chen G.
@@ -109,54 +107,6 @@ impl LinkParams {
     fn grain(&self, b: u32) -> Option<usize> {
         (b >= self.first && ((b - self.first) as usize) < self.count)
             .then(|| (b - self.first) as usize)
-    }
-}
-
-/// The Shan–Chen solid force of the links of row (y, z) into `plane` for neutral wetting:
-/// ψ of fluid node x of the row from `psi_x(x)`, of solid node s from `psi_s(s)`. Each
-/// link gives G (ψ_x ψ_s − ψ_ref²) w_i e_i ([`shan_chen_solid::pair_excess`]): the pair
-/// force the fluid node receives, reversed, less the uniform reference fluid's part.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn shan_chen_row<L: Lattice>(
-    lp: &LinkParams,
-    g_sc: f64,
-    grid: Grid,
-    (y, z): (usize, usize),
-    links: &[u32],
-    owner: &[u32],
-    bodies: &[BodyMotion],
-    psi_x: impl Fn(usize) -> f64,
-    psi_s: impl Fn(usize) -> f64,
-    slot: &mut [u32],
-    plane: &mut PlaneAcc,
-) {
-    let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
-    for x in 0..grid.nx {
-        let mut m = links[grid.idx(x, y, z)];
-        if m == 0 {
-            continue;
-        }
-        let px = psi_x(x);
-        while m != 0 {
-            let j = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let i = L::OPP[j];
-            let s = grid.neighbor(x, y, z, L::E[i]);
-            let Some(p) = lp.grain(owner[s]) else {
-                continue;
-            };
-            let acc = acc_of(plane, slot, p);
-            let body = &bodies[lp.first as usize + p];
-            let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-            let pair = shan_chen_solid::pair_excess(px, psi_s(s), lp.psi_ref, false);
-            let fl = shan_chen_solid::link_force::<L>(g_sc, pair, i);
-            let t = cross(r, fl);
-            for c in 0..3 {
-                acc.sc_force[c] += fl[c];
-                acc.sc_torque[c] += t[c];
-            }
-        }
     }
 }
 
@@ -285,34 +235,40 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     }
 }
 
-/// The Shan–Chen pair force between the fluid and every grain's solid nodes, in one
-/// pass over the near nodes in memory order (it needs ψ, which the staging precedes).
+/// The Shan–Chen pair force between the fluid and every grain's solid nodes for neutral
+/// wetting, in one pass over the links the prepare's staging recorded (it needs ψ, which
+/// that staging precedes), plane by plane in parallel. Each link gives
+/// G (ψ_x ψ_s − ψ_ref²) w_i e_i ([`shan_chen_solid::pair_excess`]): the pair force the
+/// fluid node receives, reversed, less the uniform reference fluid's part.
 pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) -> Vec<PlaneAcc> {
     let g = inp.grid;
-    (0..g.nz)
-        .into_par_iter()
+    let n = g.n();
+    let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
+    inp.staged
+        .par_iter()
         .map_init(
             || vec![u32::MAX; lp.count],
-            |slot, z| {
+            |slot, rec| {
                 let mut plane = PlaneAcc::default();
-                for y in 0..g.ny {
-                    if y + 1 < g.ny {
-                        prefetch_row::<L>(inp, y + 1, z);
+                for l in rec.links() {
+                    let Some(p) = lp.grain(l.body()) else {
+                        continue;
+                    };
+                    // The link towards the solid: i = dir̄.
+                    let i = L::OPP[l.dir()];
+                    let [x, y, z] = l.node();
+                    let acc = acc_of(&mut plane, slot, p);
+                    let body = &inp.bodies[lp.first as usize + p];
+                    let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
+                    let px = inp.psi[g.idx(x, y, z)];
+                    let ps = inp.psi[l.solid(n)];
+                    let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
+                    let fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
+                    let t = cross(r, fl);
+                    for c in 0..3 {
+                        acc.sc_force[c] += fl[c];
+                        acc.sc_torque[c] += t[c];
                     }
-                    let base = g.idx(0, y, z);
-                    shan_chen_row::<L>(
-                        lp,
-                        inp.g,
-                        g,
-                        (y, z),
-                        inp.links,
-                        inp.owner,
-                        inp.bodies,
-                        |x| inp.psi[base + x],
-                        |s| inp.psi[s],
-                        slot,
-                        &mut plane,
-                    );
                 }
                 for (p, _) in &plane.accs {
                     slot[*p as usize] = u32::MAX;
@@ -329,20 +285,5 @@ pub(crate) fn reduce(planes: &[PlaneAcc], out: &mut [Acc]) {
         for (p, a) in &plane.accs {
             out[*p as usize].add(a);
         }
-    }
-}
-
-/// Prefetches what row (y, z) of the Shan–Chen pass reads: its nodes' links and ψ, and
-/// the owners and ψ of the rows its links point into. Without it every row's first touch
-/// of these short streams waits on memory.
-#[inline(always)]
-fn prefetch_row<L: Lattice>(inp: &ShanChenInput<'_>, y: usize, z: usize) {
-    let g = inp.grid;
-    prefetch_lines(inp.links.as_ptr().wrapping_add(g.idx(0, y, z)), g.nx);
-    for i in 0..L::Q {
-        let e = L::E[i];
-        let row = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
-        prefetch_lines(inp.owner.as_ptr().wrapping_add(row), g.nx);
-        prefetch_lines(inp.psi.as_ptr().wrapping_add(row), g.nx);
     }
 }

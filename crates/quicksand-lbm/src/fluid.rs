@@ -435,6 +435,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.advance(true);
     }
 
+    /// The bounce-back links of the last staging, plane by plane (z), in staging order;
+    /// current after [`Fluid::prepare`] until the fluid is changed.
+    pub fn staged_links(&self) -> &[LinkPlane] {
+        &self.staged_links
+    }
+
     /// Thread-summed wall time spent staging the bounce-back links (both stagings of
     /// every step, and whatever a [`LinkHook`] did on the links), s since creation: a
     /// coupling books this share of the fluid passes as its own.

@@ -57,7 +57,7 @@ pub(crate) struct Staging<'a> {
 /// body that owns it, f*_ī(x), the node's density, the node x and the direction i the
 /// bounced population arrives along.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Relink {
+pub struct Relink {
     slot: u32,
     body: u32,
     f_out: f64,
@@ -66,15 +66,47 @@ pub(crate) struct Relink {
     dir: u16,
 }
 
-/// The links of one plane z as staged, row by row.
+impl Relink {
+    /// The fluid node x.
+    #[inline(always)]
+    pub fn node(&self) -> [usize; 3] {
+        self.node.map(usize::from)
+    }
+
+    /// The direction i the bounced population arrives along (x − e_i is solid).
+    #[inline(always)]
+    pub fn dir(&self) -> usize {
+        self.dir as usize
+    }
+
+    /// The owner of the solid node.
+    #[inline(always)]
+    pub fn body(&self) -> u32 {
+        self.body
+    }
+
+    /// The solid node x − e_i, in a grid of `n` nodes.
+    #[inline(always)]
+    pub fn solid(&self, n: usize) -> usize {
+        self.slot as usize - self.dir as usize * n
+    }
+}
+
+/// The links of one plane z as staged, row by row: nodes in index order, each node's
+/// links by ascending direction.
 #[derive(Debug, Default, Clone)]
-pub(crate) struct LinkPlane {
+pub struct LinkPlane {
     links: Vec<Relink>,
     /// Per row y: the range of its links in `links` (set for the rows staged).
     rows: Vec<(u32, u32)>,
 }
 
 impl LinkPlane {
+    /// The plane's links in staging order.
+    pub fn links(&self) -> &[Relink] {
+        &self.links
+    }
+
     /// The links recorded for row `y`.
     #[inline]
     fn row(&self, y: usize) -> &[Relink] {
