@@ -26,7 +26,6 @@ use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Wall, G0};
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::MAGIC_DEFAULT;
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, Lattice, Real, ShanChen, D3Q15};
 use quicksand_report::Report;
@@ -218,14 +217,7 @@ fn liquid<T: Real>(
                 magic: MAGIC_DEFAULT,
             },
             forcing: Forcing::Guo,
-            shan_chen: Some(ShanChen {
-                g: -5.2,
-                potential: Potential::Exponential {
-                    psi0: 1.0,
-                    rho0: 1.0,
-                },
-                rho_wall: rho_l,
-            }),
+            shan_chen: Some(ShanChen::exponential(-5.2, rho_l)),
             accel,
             top_density: Some(rho_l),
         },

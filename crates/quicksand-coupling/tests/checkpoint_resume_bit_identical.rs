@@ -6,7 +6,6 @@
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame};
 use quicksand_dem::{Dem, DemParams, Domain, Particles};
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 use quicksand_report::codec::{Decoder, Encoder};
@@ -74,14 +73,7 @@ fn system(with_grains: bool) -> CoupledSystem<D3Q15, f64> {
         FluidParams {
             collision: Collision::Bgk { tau: 1.0 },
             forcing: Forcing::Guo,
-            shan_chen: Some(ShanChen {
-                g: -5.2,
-                potential: Potential::Exponential {
-                    psi0: 1.0,
-                    rho0: 1.0,
-                },
-                rho_wall: 1.5,
-            }),
+            shan_chen: Some(ShanChen::exponential(-5.2, 1.5)),
             accel: [0.0; 3],
             top_density: None,
         },

@@ -8,19 +8,11 @@
 
 use quicksand_coupling::momentum_exchange::{collect_boundary, force_torque, MomentumRule};
 use quicksand_coupling::{shan_chen_solid, CouplingParams, FluidGrainCoupling, GrainLu};
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 
 fn check(rule: MomentumRule, rho_wall: f64) {
     let n = 24;
-    let sc = ShanChen {
-        g: -5.2,
-        potential: Potential::Exponential {
-            psi0: 1.0,
-            rho0: 1.0,
-        },
-        rho_wall,
-    };
+    let sc = ShanChen::exponential(-5.2, rho_wall);
     let mut fluid = Fluid::<D3Q15, f64>::new(
         Grid::new(n, n, n),
         FluidParams {

@@ -8,7 +8,6 @@
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame};
 use quicksand_dem::{Dem, DemParams, Domain, Particles};
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::{Units, UnitsParams};
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 
@@ -68,18 +67,14 @@ fn closed_box(case: Case) -> CoupledSystem<D3Q15, f64> {
         FluidParams {
             collision: Collision::Bgk { tau: 1.0 },
             forcing: Forcing::Guo,
-            shan_chen: shan_chen.then_some(ShanChen {
-                g: -5.2,
-                potential: Potential::Exponential {
-                    psi0: 1.0,
-                    rho0: 1.0,
-                },
-                rho_wall: if case == Case::NeutralBubble {
+            shan_chen: shan_chen.then_some(ShanChen::exponential(
+                -5.2,
+                if case == Case::NeutralBubble {
                     -1.0
                 } else {
                     1.5
                 },
-            }),
+            )),
             accel: [0.0; 3],
             top_density: None,
         },

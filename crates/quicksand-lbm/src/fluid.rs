@@ -29,6 +29,19 @@ pub struct ShanChen {
 }
 
 impl ShanChen {
+    /// ψ = 1 − e^(−ρ) (ψ0 = ρ0 = 1, the paper's §2.2 choice) with strength `g` and wall
+    /// pseudo-density `rho_wall`.
+    pub fn exponential(g: f64, rho_wall: f64) -> Self {
+        Self {
+            g,
+            potential: Potential::Exponential {
+                psi0: 1.0,
+                rho0: 1.0,
+            },
+            rho_wall,
+        }
+    }
+
     /// Whether every solid node carries the same ψ(ρ_w) (`rho_wall` ≥ 0); with neutral
     /// wetting the solids' ψ follows from their fluid neighbours.
     pub fn wall_psi_is_constant(&self) -> bool {

@@ -6,7 +6,6 @@
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::equilibrium::feq;
 use quicksand_lbm::lattice::Q_MAX;
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::{
     Collision, Fluid, FluidParams, Forcing, Grid, Lattice, Real, ShanChen, D3Q15, D3Q19,
 };
@@ -18,14 +17,7 @@ fn params() -> FluidParams {
     FluidParams {
         collision: Collision::Bgk { tau: 1.0 },
         forcing: Forcing::Guo,
-        shan_chen: Some(ShanChen {
-            g: -5.2,
-            potential: Potential::Exponential {
-                psi0: 1.0,
-                rho0: 1.0,
-            },
-            rho_wall: 1.5,
-        }),
+        shan_chen: Some(ShanChen::exponential(-5.2, 1.5)),
         accel: [0.0, 0.0, -1e-5],
         top_density: None,
     }

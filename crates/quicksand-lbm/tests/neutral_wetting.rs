@@ -5,7 +5,6 @@
 //! opposite of the force the fluid does is `quicksand-coupling`'s
 //! `tests/momentum_conservation.rs`.)
 
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::{Fluid, FluidParams, Grid, ShanChen, D3Q15};
 
 /// Flat-interface coexistence densities of G = −5.2, ψ = 1 − e^(−ρ), Guo, τ = 1
@@ -16,14 +15,7 @@ const RHO_V: f64 = 0.09;
 fn params(rho_wall: f64) -> FluidParams {
     // BGK τ = 1 with Guo forcing.
     FluidParams {
-        shan_chen: Some(ShanChen {
-            g: -5.2,
-            potential: Potential::Exponential {
-                psi0: 1.0,
-                rho0: 1.0,
-            },
-            rho_wall,
-        }),
+        shan_chen: Some(ShanChen::exponential(-5.2, rho_wall)),
         ..FluidParams::bgk(1.0)
     }
 }

@@ -64,7 +64,6 @@ fn hydrostatic_column_under_gravity() {
 /// a liquid-wetting floor under the pressure face, seeded with a ±10⁻⁴ checkerboard of
 /// density; returns max |u| after `steps` steps (∞ if not finite).
 fn liquid_column(steps: usize, init_u: [f64; 3]) -> (f64, [f64; 3]) {
-    use quicksand_lbm::multiphase::eos::Potential;
     use quicksand_lbm::{Collision, Forcing, ShanChen};
     // ρ_l of this liquid (flat-interface coexistence, `verify coexistence`).
     let rl = 2.087706;
@@ -76,14 +75,7 @@ fn liquid_column(steps: usize, init_u: [f64; 3]) -> (f64, [f64; 3]) {
             magic: 3.0 / 16.0,
         },
         forcing: Forcing::default(),
-        shan_chen: Some(ShanChen {
-            g: -5.2,
-            potential: Potential::Exponential {
-                psi0: 1.0,
-                rho0: 1.0,
-            },
-            rho_wall: rl,
-        }),
+        shan_chen: Some(ShanChen::exponential(-5.2, rl)),
         accel: [0.0; 3],
         top_density: Some(rl),
     };
