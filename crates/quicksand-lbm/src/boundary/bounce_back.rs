@@ -173,7 +173,7 @@ impl<'a> Staging<'a> {
 /// first staging would have written with it, bit for bit, without visiting the link
 /// masks, owners or populations again.
 pub(crate) struct Restaging<'a> {
-    pub bodies: &'a [BodyMotion],
+    bodies: &'a [BodyMotion],
     planes: &'a [LinkPlane],
     busy_ns: AtomicU64,
 }
@@ -214,18 +214,14 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     for l in rs.planes[z].row(y) {
         let body = &rs.bodies[l.body as usize];
-        let v = if body.velocity != [0.0; 3] || body.omega != [0.0; 3] {
-            // The same operations as `stage_row` with this motion.
-            let lever = if body.omega != [0.0; 3] {
-                let at = l.node.map(usize::from);
-                body.lever(link_point::<L>(at, l.dir as usize), dims)
-            } else {
-                [0.0; 3]
-            };
-            l.f_out + ladd_term::<L>(l.dir as usize, l.rho, body.velocity_with_lever(lever))
+        let i = l.dir as usize;
+        // The same operations as `stage_row` with this motion.
+        let lever = if body.omega != [0.0; 3] {
+            body.lever(link_point::<L>(l.node(), i), dims)
         } else {
-            l.f_out
+            [0.0; 3]
         };
+        let (_, v) = bounced::<L>(body, lever, i, l.rho, l.f_out);
         // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
         unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
     }
@@ -402,22 +398,12 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             let f_out = column(L::OPP[i]);
             // f*_ī(x) plus, for a moving body, the moving-wall term at the link midpoint
             // (the lever is needed there only for a spinning body, or by the hook).
-            let moving = body.velocity != [0.0; 3] || body.omega != [0.0; 3];
             let lever = if H::ACTIVE || body.omega != [0.0; 3] {
                 body.lever(link_point::<L>([x, y, z], i), dims)
             } else {
                 [0.0; 3]
             };
-            let wall_velocity = if moving {
-                body.velocity_with_lever(lever)
-            } else {
-                [0.0; 3]
-            };
-            let v = if moving {
-                f_out + ladd_term::<L>(i, rho, wall_velocity)
-            } else {
-                f_out
-            };
+            let (wall_velocity, v) = bounced::<L>(body, lever, i, rho, f_out);
             if H::ACTIVE {
                 let link = LinkAt {
                     node: [x, y, z],
@@ -445,6 +431,25 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         }
     }
     rec.rows[y] = (start, rec.links.len() as u32);
+}
+
+/// The wall velocity at a link of `body` (lever `lever` to its midpoint; zero unless the
+/// body spins) and the population that comes back along i: f*_ī(x) = `f_out`, plus the
+/// moving-wall term for a moving body. Both stagings take their values from here.
+#[inline(always)]
+fn bounced<L: Lattice>(
+    body: &BodyMotion,
+    lever: [f64; 3],
+    i: usize,
+    rho: f64,
+    f_out: f64,
+) -> ([f64; 3], f64) {
+    if body.velocity != [0.0; 3] || body.omega != [0.0; 3] {
+        let u = body.velocity_with_lever(lever);
+        (u, f_out + ladd_term::<L>(i, rho, u))
+    } else {
+        ([0.0; 3], f_out)
+    }
 }
 
 /// The midpoint x − e_i/2 of the link along which a population arrives at `at`.
