@@ -9,6 +9,7 @@ use std::time::Instant;
 use quicksand_report::Report;
 use rayon::prelude::*;
 
+use crate::aa::AaFluid;
 use crate::collision::{Collision, MAGIC_DEFAULT};
 use crate::error::LbmError;
 use crate::fluid::{Fluid, FluidParams, ShanChen};
@@ -91,6 +92,8 @@ pub struct LbmBenchInput {
     pub n: usize,
     pub steps: usize,
     pub shan_chen: bool,
+    /// Step with the single-grid AA pattern ([`crate::aa`]) instead of the two-grid pull.
+    pub aa: bool,
 }
 
 /// Bytes the step must move per cell: read and write Q populations; with Shan–Chen also
@@ -124,24 +127,37 @@ fn run_steps<L: Lattice, T: Real>(inp: &LbmBenchInput) -> Result<f64, LbmError> 
             rho_wall: 0.0,
         });
     }
-    let mut fl = Fluid::<L, T>::new(grid, params)?;
     // A gently perturbed state so that the kernel does real arithmetic.
-    fl.init_with(|x, y, z| {
+    let init = |x: usize, y: usize, z: usize| {
         (
             1.0 + 0.01 * ((x + 2 * y + 3 * z) % 7) as f64,
             [0.01, 0.0, 0.0],
         )
-    });
-    let warm = (inp.steps / 5).max(2);
+    };
+    let dt = if inp.aa {
+        let mut fl = AaFluid::<L, T>::new(grid, params)?;
+        fl.init_with(init);
+        time_steps(inp.steps, || fl.step())
+    } else {
+        let mut fl = Fluid::<L, T>::new(grid, params)?;
+        fl.init_with(init);
+        time_steps(inp.steps, || fl.step())
+    };
+    Ok(grid.n() as f64 * inp.steps as f64 / dt / 1e6)
+}
+
+/// Seconds for `steps` calls of `step` after a warm-up of a fifth as many (at least 2;
+/// an even number, so that the AA pattern's timed steps start on an even step).
+fn time_steps(steps: usize, mut step: impl FnMut()) -> f64 {
+    let warm = (steps / 5).max(2).next_multiple_of(2);
     for _ in 0..warm {
-        fl.step();
+        step();
     }
     let t = Instant::now();
-    for _ in 0..inp.steps {
-        fl.step();
+    for _ in 0..steps {
+        step();
     }
-    let dt = t.elapsed().as_secs_f64();
-    Ok(grid.n() as f64 * inp.steps as f64 / dt / 1e6)
+    t.elapsed().as_secs_f64()
 }
 
 /// Runs `bench lbm`.
@@ -162,6 +178,7 @@ pub fn run(inp: &LbmBenchInput) -> Result<Report, LbmError> {
         .input("n", inp.n as u64)
         .input("steps", inp.steps as u64)
         .input("shan_chen", inp.shan_chen)
+        .input("pattern", if inp.aa { "aa" } else { "pull" })
         .input(
             "kernels",
             if crate::vector_kernels() {

@@ -8,6 +8,7 @@
 //!
 //! Populations are stored structure-of-arrays, `f[i * n + node]`, generic over f32/f64.
 
+pub mod aa;
 pub mod bench;
 pub mod boundary;
 pub mod collision;

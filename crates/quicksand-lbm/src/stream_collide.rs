@@ -207,7 +207,7 @@ unsafe fn store_chunk<T: Real>(dst: *mut T, src: &[f64; W], mask: u8) {
 /// nx − 1. Chunks may overlap; each node is stored by exactly one of them. Needs
 /// nx ≥ W + 2.
 #[inline(always)]
-fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8)> {
+pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8)> {
     let full = ((1u32 << W) - 1) as u8;
     // First x ≥ 1 with (phase + x) % W == 0.
     let mut a = (W - phase) % W;
@@ -327,12 +327,11 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             // SAFETY: AVX-512 checked by the caller; the source ranges lie in `src` (bounds
             // checked inside); this task owns row (y, z) of `out`, [base + x0, + W) of it.
             let (rho, u) = unsafe {
-                avx512::chunk::<L, T, FORCING>(
+                avx512::chunk::<L, T, FORCING, _>(
                     inp.src,
                     &src_at,
                     out.0,
-                    base + x0,
-                    n,
+                    |i| base + x0 + i * n,
                     inp.accel,
                     &inp.rates,
                     mask,

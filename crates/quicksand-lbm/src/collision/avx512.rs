@@ -158,10 +158,11 @@ pub(crate) struct ShanChenRows<'a> {
     pub g: f64,
 }
 
-/// The fast path's whole work for a chunk of 8 nodes, in registers: pulls population i
+/// The fast path's whole work for a chunk of 8 nodes, in registers: loads population i
 /// of lane l from `src[src_at[i] + l]` (bounce-back links find their values staged
-/// there), collides, and stores the lanes of
-/// `mask` at `dst[dst_at + i n + l]` ([`store`]). Returns ρ and u of the lanes.
+/// there), collides, and stores the lanes of `mask` at `dst[dst_of(i) + l]`
+/// ([`store_vec`]): the pull scheme's `dst_at + i n`, or the AA pattern's swapped and
+/// shifted slots (`crate::aa`). Returns ρ and u of the lanes.
 ///
 /// # Safety
 /// AVX-512F and VL; every index range of 8 is in bounds and the destination range is
@@ -169,17 +170,19 @@ pub(crate) struct ShanChenRows<'a> {
 #[cfg(target_arch = "x86_64")]
 #[allow(clippy::too_many_arguments)]
 #[target_feature(enable = "avx512f,avx512vl")]
-pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
+pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8, D>(
     src: Pops<'_, T>,
     src_at: &[usize; Q_MAX],
     dst: *mut T,
-    dst_at: usize,
-    n: usize,
+    dst_of: D,
     accel: [f64; 3],
     r: &Rates,
     mask: u8,
     sc: Option<ShanChenRows<'_>>,
-) -> (__m512d, [__m512d; 3]) {
+) -> (__m512d, [__m512d; 3])
+where
+    D: Fn(usize) -> usize,
+{
     let mut v = [_mm512_setzero_pd(); Q_MAX];
     for i in 0..L::Q {
         // SAFETY: the slots this chunk pulls (`Pops`), by the caller.
@@ -227,14 +230,12 @@ pub(crate) unsafe fn chunk<L: Lattice, T: crate::real::Real, const FORCING: u8>(
     // SAFETY: AVX-512F by this function's contract.
     let out = unsafe { collide_regs::<L, FORCING>(&mut v, force, accel, r) };
     for i in 0..L::Q {
+        let d = dst_of(i);
         // SAFETY: by the caller.
-        unsafe { store_vec(dst.add(dst_at + i * n), v[i], mask) };
+        unsafe { store_vec(dst.add(d), v[i], mask) };
         // And the destination for writing (prefetchw): its read-for-ownership starts
         // early (a further +15 %).
-        _mm_prefetch::<_MM_HINT_ET0>(
-            dst.wrapping_add(dst_at + i * n + PREFETCH / T::BYTES)
-                .cast::<i8>(),
-        );
+        _mm_prefetch::<_MM_HINT_ET0>(dst.wrapping_add(d + PREFETCH / T::BYTES).cast::<i8>());
     }
     out
 }

@@ -137,6 +137,10 @@ pub struct LbmBenchArgs {
     /// Use the portable kernels instead of the AVX-512 ones (same results; for comparison).
     #[arg(long)]
     pub portable: bool,
+    /// Streaming pattern: pull (two grids; what every run with grains uses) or aa (one
+    /// grid, in place; periodic fluid-only boxes). Same results.
+    #[arg(long, default_value = "pull")]
+    pub pattern: String,
 }
 
 pub(crate) fn lattice(s: &str) -> anyhow::Result<LatticeKind> {
@@ -335,6 +339,11 @@ pub fn bench(b: FluidBench) -> anyhow::Result<Report> {
             if a.steps < 1 {
                 bail!("invalid --steps {}: allowed >= 1", a.steps);
             }
+            let aa = match a.pattern.to_ascii_lowercase().as_str() {
+                "pull" => false,
+                "aa" => true,
+                other => bail!("invalid --pattern {other}: allowed pull or aa"),
+            };
             if a.portable {
                 quicksand_lbm::set_vector_kernels(false);
             }
@@ -345,6 +354,7 @@ pub fn bench(b: FluidBench) -> anyhow::Result<Report> {
                     n: a.n,
                     steps: a.steps,
                     shan_chen: a.shan_chen,
+                    aa,
                 },
             )?)
         }
