@@ -6,7 +6,8 @@
 #   benches/lbmpy_compare.sh [N] [STEPS] [THREADS]     (defaults 100 100 2)
 #
 # Prints JSON lines: lbmpy's cases (with and without non-temporal stores), then
-# quicksand's for the same lattice and precision.
+# quicksand's for the same lattice and precision, with the two-grid pull (what runs with
+# grains use) and the single-grid AA pattern (periodic fluid-only boxes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 N=${1:-100}
@@ -22,8 +23,11 @@ OMP_NUM_THREADS=$THREADS OMP_PROC_BIND=true "$VENV/bin/python" benches/lbmpy/ben
     --n "$N" --steps "$STEPS" --threads "$THREADS"
 for lattice in d3q15 d3q19; do
     for precision in f64 f32; do
-        RAYON_NUM_THREADS=$THREADS target/release/quicksand bench lbm --json --n "$N" \
-            --steps "$STEPS" --lattice "$lattice" --precision "$precision"
-        echo
+        for pattern in pull aa; do
+            RAYON_NUM_THREADS=$THREADS target/release/quicksand bench lbm --json --n "$N" \
+                --steps "$STEPS" --lattice "$lattice" --precision "$precision" \
+                --pattern "$pattern"
+            echo
+        done
     done
 done
