@@ -550,25 +550,36 @@ pub(crate) fn psi_pass<
                             psi_row[x0..x0 + W].copy_from_slice(&psi_lanes(&acc));
                         }
                     }
-                    for x in 0..grid.nx {
-                        let id = row + x;
-                        let local = x + grid.nx * y;
-                        let flag = inp.flags[id];
-                        if flag == SOLID {
-                            plane[local] = psi_wall;
-                            continue;
+                    let psi_out = &mut plane[grid.nx * y..grid.nx * (y + 1)];
+                    // The interior as computed by chunks, the ends (and rows too short for
+                    // chunks) node by node; then ψ_w at the solid nodes of a flagged row
+                    // (a row that is not flagged has none).
+                    let node_psi = |x: usize| {
+                        let mut s = 0.0;
+                        for i in 0..L::Q {
+                            let at = src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+                            // SAFETY: a slot this node pulls (`Pops`).
+                            s += unsafe { inp.src.get(at) }.to_f64();
                         }
-                        plane[local] = if chunked && x > 0 && x + 1 < grid.nx {
-                            psi_row[x]
-                        } else {
-                            let mut s = 0.0;
-                            for i in 0..L::Q {
-                                let at = src_row[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
-                                // SAFETY: a slot this node pulls (`Pops`).
-                                s += unsafe { inp.src.get(at) }.to_f64();
+                        psi_of(s)
+                    };
+                    if chunked {
+                        let inner = 1..grid.nx - 1;
+                        psi_out[inner.clone()].copy_from_slice(&psi_row[inner]);
+                        psi_out[0] = node_psi(0);
+                        psi_out[grid.nx - 1] = node_psi(grid.nx - 1);
+                    } else {
+                        for (x, p) in psi_out.iter_mut().enumerate() {
+                            *p = node_psi(x);
+                        }
+                    }
+                    if inp.row_flagged[grid.row(y, z)] {
+                        let flags = &inp.flags[row..row + grid.nx];
+                        for (p, &flag) in psi_out.iter_mut().zip(flags) {
+                            if flag == SOLID {
+                                *p = psi_wall;
                             }
-                            psi_of(s)
-                        };
+                        }
                     }
                     if wall_psi_constant && inp.row_flagged[grid.row(y, z)] {
                         let t = Instant::now();
