@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 
 use crate::collision::avx512;
-use crate::collision::node::{collide, Chunk};
+use crate::collision::node::Chunk;
 use crate::collision::Rates;
 use crate::equilibrium::feq;
 use crate::error::LbmError;
@@ -34,7 +34,7 @@ use crate::forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{chunks, sc_force_node, Pops, SyncPtr};
+use crate::stream_collide::{chunks, collide_node, Pops, SyncPtr};
 
 const W: usize = avx512::LANES;
 
@@ -307,15 +307,8 @@ impl Kernel<'_> {
         z: usize,
     ) {
         let g = &self.grid;
-        if !simd {
-            for x in 0..g.nx {
-                // SAFETY: by the caller.
-                unsafe { self.node::<L, T, FORCING, SC>(view, out, x, y, z) };
-            }
-            return;
-        }
         #[cfg(target_arch = "x86_64")]
-        {
+        if simd {
             let mut psi_row = [0usize; Q_MAX];
             if SC {
                 for i in 1..L::Q {
@@ -361,7 +354,8 @@ impl Kernel<'_> {
                 };
             }
         }
-        for x in [0, g.nx - 1] {
+        // The row's ends (whose neighbours wrap), or the whole row without the vector path.
+        for x in (0..g.nx).filter(|&x| !simd || x == 0 || x == g.nx - 1) {
             // SAFETY: by the caller.
             unsafe { self.node::<L, T, FORCING, SC>(view, out, x, y, z) };
         }
@@ -385,19 +379,14 @@ impl Kernel<'_> {
             // SAFETY: this node's slot.
             fi[0] = unsafe { view.get(self.pattern.read::<L>(g, i, x, y, z)) }.to_f64();
         }
-        let force = if SC {
-            sc_force_node::<L>(g, self.psi, self.g, x, y, z)
-        } else {
-            [0.0; 3]
-        };
-        let (mut rho, mut u) = ([0.0], [[0.0]; 3]);
-        collide::<L, FORCING, 1>(
+        collide_node::<L, FORCING, SC>(
             &mut f,
-            &[[force[0]], [force[1]], [force[2]]],
+            g,
+            self.psi,
+            self.g,
             self.accel,
             &self.rates,
-            &mut rho,
-            &mut u,
+            [x, y, z],
         );
         for (i, fi) in f.iter().enumerate().take(L::Q) {
             // SAFETY: this node's slot.

@@ -418,6 +418,36 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     }
 }
 
+/// Collides one node's incoming populations `f` (lane 0) in place under the Shan–Chen
+/// force at `at` (when `SC`, periodic neighbours) and the body force: the per-node step of
+/// both streaming patterns (this module's pull and [`crate::aa`]). Returns ρ and u.
+#[inline(always)]
+pub(crate) fn collide_node<L: Lattice, const FORCING: u8, const SC: bool>(
+    f: &mut Chunk<1>,
+    grid: &Grid,
+    psi: &[f64],
+    g: f64,
+    accel: [f64; 3],
+    rates: &Rates,
+    at: [usize; 3],
+) -> (f64, [f64; 3]) {
+    let force = if SC {
+        sc_force_node::<L>(grid, psi, g, at[0], at[1], at[2])
+    } else {
+        [0.0; 3]
+    };
+    let (mut rho, mut u) = ([0.0], [[0.0]; 3]);
+    collide::<L, FORCING, 1>(
+        f,
+        &[[force[0]], [force[1]], [force[2]]],
+        accel,
+        rates,
+        &mut rho,
+        &mut u,
+    );
+    (rho[0], [u[0][0], u[1][0], u[2][0]])
+}
+
 /// The per-node path: periodic wrap; when `SOLIDS` (a row near a solid), solid nodes are
 /// left untouched.
 ///
@@ -438,44 +468,33 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
         return;
     }
     // A plain pull: bounce-back links find their values staged in the solid slots.
-    let mut g = [0.0f64; Q_MAX];
     let n = grid.n();
-    for i in 0..L::Q {
+    let mut f: Chunk<1> = [[0.0]; Q_MAX];
+    for (i, fi) in f.iter_mut().enumerate().take(L::Q) {
         let e = L::E[i];
         // SAFETY: a slot this node pulls (`Pops`).
-        g[i] = unsafe {
+        fi[0] = unsafe {
             inp.src
                 .get(i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]]))
         }
         .to_f64();
     }
-    let mut f: Chunk<1> = [[0.0]; Q_MAX];
-    for i in 0..L::Q {
-        f[i][0] = g[i];
-    }
-    let force = if SC {
-        sc_force_node::<L>(grid, inp.psi, inp.g, x, y, z)
-    } else {
-        [0.0; 3]
-    };
-    let mut rho = [0.0];
-    let mut u = [[0.0]; 3];
-    collide::<L, FORCING, 1>(
+    let (rho, u) = collide_node::<L, FORCING, SC>(
         &mut f,
-        &[[force[0]], [force[1]], [force[2]]],
+        grid,
+        inp.psi,
+        inp.g,
         inp.accel,
         &inp.rates,
-        &mut rho,
-        &mut u,
+        [x, y, z],
     );
-    let n = grid.n();
     for i in 0..L::Q {
         unsafe { out.write(i * n + id, T::from_f64(f[i][0])) };
     }
     if let Some(m) = moments {
         unsafe {
-            m.rho.write(id, rho[0]);
-            m.u.write(id, [u[0][0], u[1][0], u[2][0]]);
+            m.rho.write(id, rho);
+            m.u.write(id, u);
         }
     }
 }
