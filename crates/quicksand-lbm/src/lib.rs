@@ -10,6 +10,7 @@
 
 pub mod aa;
 pub mod bench;
+pub mod binary;
 pub mod boundary;
 pub mod collision;
 pub mod equilibrium;

@@ -1,0 +1,615 @@
+//! Water with a non-condensable gas: a two-component Shan–Chen fluid (multiphase
+//! multicomponent), step 1–2 of `docs/gas_component_plan.md`. Fluid-only: periodic in x
+//! and y, optionally a bounce-back wall at z = 0 and a constant-pressure face at the top;
+//! no grains yet.
+//!
+//! Components σ ∈ {water, gas} (Shan & Doolen 1995, J. Stat. Phys. 81, 379; Martys &
+//! Chen 1996, Phys. Rev. E 53, 743; for unsaturated soils Galindo-Torres et al. 2013, the
+//! paper's ref. 46):
+//! - water: the scenarios' liquid, ψ_w(ρ_w) from a [`Potential`], self-interaction
+//!   G_ww < 0 (liquid and its vapour);
+//! - gas: ideal, ψ_g = ρ_g, no self-interaction, so p_g = c_s² ρ_g (Boyle);
+//! - a cross repulsion G_wg > 0:
+//!   F_w(x) = −ψ_w(x) Σ_i w_i [G_ww ψ_w(x + e_i) + G_wg ρ_g(x + e_i)] e_i,
+//!   F_g(x) = −G_wg ρ_g(x) Σ_i w_i ψ_w(x + e_i) e_i, each plus ρ_σ a (gravity);
+//! - both relax with one τ (BGK) towards equilibria at the common velocity
+//!   u = (Σ_σ Σ_i f_σi e_i + ½ Σ_σ F_σ)/Σ_σ ρ_σ, each component with its own force through
+//!   Guo's source (the multicomponent form of Porter, Coon, Kang, Moore & Carey 2012,
+//!   Phys. Rev. E 86, 036701). With one τ the sum over components is the single-fluid Guo
+//!   scheme for the mixture, so the total momentum changes by exactly the total force;
+//!   the components' relative motion (diffusion, D = c_s² (τ − ½)) is driven by the
+//!   difference of their forces per unit mass.
+//!
+//! Bulk pressure (the gradient expansion of the forces, Σ_i w_i e_i e_i = c_s² I):
+//! p = c_s² (ρ_w + ρ_g) + (c_s² G_ww/2) ψ_w² + c_s² G_wg ψ_w ρ_g.
+//!
+//! Gas dissolves in the liquid: its chemical potential is c_s² ln ρ_g + c_s² G_wg ψ_w, so
+//! in equilibrium ρ_g(liquid)/ρ_g(bubble) ≈ exp(−G_wg (ψ_w,l − ψ_w,v)) (Henry's law with
+//! that constant); G_wg sets how non-condensable a bubble is.
+//!
+//! Storage: two structure-of-arrays population sets `f[σ][i n + node]` in f64 (the
+//! coupled runs' `Fluid` is generic over f32/f64; this model is f64 until it is coupled).
+//! A step: density pass (ρ_σ of every node from the pulled populations, ψ_w stored once),
+//! then one fused pull–force–collide pass per node, then the top face.
+
+use rayon::prelude::*;
+
+use crate::equilibrium::feq_i;
+use crate::error::LbmError;
+use crate::forcing::guo;
+use crate::grid::Grid;
+use crate::lattice::{Lattice, CS2, Q_MAX};
+use crate::multiphase::eos::Potential;
+use crate::stream_collide::SyncPtr;
+
+/// Index of the water component.
+pub const WATER: usize = 0;
+/// Index of the gas component.
+pub const GAS: usize = 1;
+
+/// Parameters of the two-component fluid (lattice units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BinaryParams {
+    /// Relaxation time of both components (BGK), > 0.5.
+    pub tau: f64,
+    /// Water's pseudopotential.
+    pub water: Potential,
+    /// Water's self-interaction G_ww (< 0).
+    pub g_ww: f64,
+    /// Water–gas cross repulsion G_wg (≥ 0).
+    pub g_wg: f64,
+    /// Body acceleration (force density ρ_σ a on each component).
+    pub accel: [f64; 3],
+    /// Water density of the constant-pressure face z = nz − 1, if any (the gas there has
+    /// a zero normal gradient: none enters or leaves by diffusion).
+    pub top_water_density: Option<f64>,
+    /// A halfway bounce-back wall at z = 0 (needed with a top face; the wall's ψ is its
+    /// fluid neighbour's, so it adds no force of its own: neutral wetting).
+    pub bottom_wall: bool,
+}
+
+impl BinaryParams {
+    /// The paper's water (ψ = 1 − e^(−ρ), G_ww = −5.2) with cross repulsion `g_wg`, at τ.
+    pub fn paper_water(tau: f64, g_wg: f64) -> Self {
+        Self {
+            tau,
+            water: Potential::Exponential {
+                psi0: 1.0,
+                rho0: 1.0,
+            },
+            g_ww: -5.2,
+            g_wg,
+            accel: [0.0; 3],
+            top_water_density: None,
+            bottom_wall: false,
+        }
+    }
+
+    /// Checks every parameter, naming the first one out of range.
+    pub fn validate(&self) -> Result<(), LbmError> {
+        if !(self.tau.is_finite() && self.tau > 0.5) {
+            return Err(LbmError::invalid("tau", self.tau, "> 0.5"));
+        }
+        if !(self.g_ww.is_finite() && self.g_ww < 0.0) {
+            return Err(LbmError::invalid("g_ww", self.g_ww, "< 0"));
+        }
+        if !(self.g_wg.is_finite() && self.g_wg >= 0.0) {
+            return Err(LbmError::invalid("g_wg", self.g_wg, ">= 0"));
+        }
+        self.water
+            .validate(self.g_ww)
+            .map_err(|e| LbmError::invalid("water", format!("{:?}", self.water), &e.to_string()))?;
+        if self.accel.iter().any(|a| !a.is_finite()) {
+            return Err(LbmError::invalid(
+                "accel",
+                format!("{:?}", self.accel),
+                "finite values",
+            ));
+        }
+        if let Some(r) = self.top_water_density {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(LbmError::invalid("top_water_density", r, "> 0"));
+            }
+            if !self.bottom_wall {
+                return Err(LbmError::invalid(
+                    "bottom_wall",
+                    false,
+                    "true when top_water_density is set (the column needs a floor)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Bulk pressure of a uniform mixture.
+    pub fn pressure(&self, rho_w: f64, rho_g: f64) -> f64 {
+        let psi = self.water.psi(rho_w, self.g_ww);
+        CS2 * (rho_w + rho_g) + 0.5 * CS2 * self.g_ww * psi * psi + CS2 * self.g_wg * psi * rho_g
+    }
+}
+
+/// The two-component fluid: state, parameters and scratch.
+pub struct BinaryFluid<L: Lattice> {
+    grid: Grid,
+    params: BinaryParams,
+    /// Post-collision populations of each component, `f[σ][i n + node]`.
+    f: [Vec<f64>; 2],
+    tmp: [Vec<f64>; 2],
+    /// ψ_w of every node (density pass).
+    psi_w: Vec<f64>,
+    /// ρ_σ of every node (density pass; the gas's ψ).
+    rho: [Vec<f64>; 2],
+    /// Barycentric velocity (with the half-force term) from the last collide pass.
+    u: Vec<[f64; 3]>,
+    steps: u64,
+    _l: std::marker::PhantomData<L>,
+}
+
+impl<L: Lattice> BinaryFluid<L> {
+    /// A box at rest, water density 1 and no gas, until [`BinaryFluid::init_with`].
+    pub fn new(grid: Grid, params: BinaryParams) -> Result<Self, LbmError> {
+        params.validate()?;
+        let min_nz = if params.bottom_wall { 3 } else { 1 };
+        for (key, v, min) in [
+            ("nx", grid.nx, 1),
+            ("ny", grid.ny, 1),
+            ("nz", grid.nz, min_nz),
+        ] {
+            if v < min {
+                return Err(LbmError::invalid(key, v, &format!(">= {min}")));
+            }
+        }
+        let n = grid.n();
+        let pops = || vec![0.0; L::Q * n];
+        let mut fl = Self {
+            grid,
+            params,
+            f: [pops(), pops()],
+            tmp: [pops(), pops()],
+            psi_w: vec![0.0; n],
+            rho: [vec![0.0; n], vec![0.0; n]],
+            u: vec![[0.0; 3]; n],
+            steps: 0,
+            _l: std::marker::PhantomData,
+        };
+        fl.init_with(|_, _, _| (1.0, 0.0, [0.0; 3]));
+        Ok(fl)
+    }
+
+    /// The same state under new parameters (a changed top pressure, say), validated.
+    pub fn with_params(mut self, params: BinaryParams) -> Result<Self, LbmError> {
+        params.validate()?;
+        if params.bottom_wall != self.params.bottom_wall {
+            return Err(LbmError::invalid(
+                "bottom_wall",
+                params.bottom_wall,
+                "unchanged (the wall layer holds no fluid)",
+            ));
+        }
+        self.params = params;
+        Ok(self)
+    }
+
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+
+    pub fn params(&self) -> &BinaryParams {
+        &self.params
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Sets every node to equilibrium at (ρ_w, ρ_g, u) = `init(x, y, z)`; the wall layer
+    /// (if any) holds nothing.
+    pub fn init_with(&mut self, init: impl Fn(usize, usize, usize) -> (f64, f64, [f64; 3])) {
+        let g = self.grid;
+        let n = g.n();
+        for id in 0..n {
+            let [x, y, z] = g.coords(id);
+            let (rw, rg, u) = if self.is_wall(z) {
+                (0.0, 0.0, [0.0; 3])
+            } else {
+                init(x, y, z)
+            };
+            for i in 0..L::Q {
+                self.f[WATER][i * n + id] = feq_i::<L>(i, rw, u);
+                self.f[GAS][i * n + id] = feq_i::<L>(i, rg, u);
+            }
+        }
+        self.density_pass();
+        self.u.iter_mut().for_each(|u| *u = [0.0; 3]);
+    }
+
+    fn is_wall(&self, z: usize) -> bool {
+        self.params.bottom_wall && z == 0
+    }
+
+    /// Post-collision population i of component σ at node `id`.
+    pub fn population(&self, sigma: usize, i: usize, id: usize) -> f64 {
+        self.f[sigma][i * self.grid.n() + id]
+    }
+
+    /// ρ_σ of every node as of the last density pass (the start of the last step; after
+    /// [`BinaryFluid::refresh`], of the present populations).
+    pub fn density(&self, sigma: usize) -> &[f64] {
+        &self.rho[sigma]
+    }
+
+    /// The barycentric velocity of the last step's collision.
+    pub fn velocity(&self) -> &[[f64; 3]] {
+        &self.u
+    }
+
+    /// Recomputes densities and ψ from the present populations (what the next step will
+    /// see), for measurements between steps.
+    pub fn refresh(&mut self) {
+        self.density_pass();
+    }
+
+    /// Bulk pressure at node `id` from the stored densities.
+    pub fn pressure_at(&self, id: usize) -> f64 {
+        self.params.pressure(self.rho[WATER][id], self.rho[GAS][id])
+    }
+
+    /// Total mass of component σ (fluid nodes; post-collision populations, which stream
+    /// without loss).
+    pub fn total_mass(&self, sigma: usize) -> f64 {
+        let n = self.grid.n();
+        let start = if self.params.bottom_wall {
+            self.grid.nx * self.grid.ny
+        } else {
+            0
+        };
+        (0..L::Q)
+            .map(|i| {
+                self.f[sigma][i * n + start..(i + 1) * n]
+                    .iter()
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
+    /// Total momentum Σ_σ Σ_i f_σi e_i (post-collision).
+    pub fn total_momentum(&self) -> [f64; 3] {
+        let n = self.grid.n();
+        let mut m = [0.0; 3];
+        for f in &self.f {
+            for i in 0..L::Q {
+                let s: f64 = f[i * n..(i + 1) * n].iter().sum();
+                for (c, mc) in m.iter_mut().enumerate() {
+                    *mc += L::EF[i][c] * s;
+                }
+            }
+        }
+        m
+    }
+
+    /// One step: density pass, fused pull–force–collide, top face.
+    pub fn step(&mut self) {
+        self.density_pass();
+        self.collide_pass();
+        std::mem::swap(&mut self.f, &mut self.tmp);
+        if let Some(rho_top) = self.params.top_water_density {
+            self.top_face(rho_top);
+        }
+        self.steps += 1;
+    }
+
+    /// Per direction i, for the row (y, z): the first node of the row that the row's nodes
+    /// pull population i from (`None` where that row is the wall: halfway bounce-back),
+    /// and the first node of the row of their neighbours x + e_i.
+    #[inline(always)]
+    fn row_tables(&self, y: usize, z: usize) -> ([Option<usize>; Q_MAX], [usize; Q_MAX]) {
+        let g = self.grid;
+        let mut src = [None; Q_MAX];
+        let mut nbr = [0; Q_MAX];
+        for i in 0..L::Q {
+            let e = L::E[i];
+            let zs = Grid::wrap(z, -e[2], g.nz);
+            if !self.is_wall(zs) {
+                src[i] = Some(g.idx(0, Grid::wrap(y, -e[1], g.ny), zs));
+            }
+            nbr[i] = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
+        }
+        (src, nbr)
+    }
+
+    /// Population i that the nodes of the row starting at node `first` pull, into `out`
+    /// (nx values, in x order): the source row `src` shifted by e_i,x periodically, or
+    /// where the source is the wall the row's own slots ī (halfway bounce-back). One
+    /// contiguous run per direction, so the passes read each population array in order.
+    #[inline(always)]
+    fn pull_row(f: &[f64], n: usize, src: Option<usize>, i: usize, first: usize, out: &mut [f64]) {
+        let nx = out.len();
+        match src {
+            Some(row) => shifted(&f[i * n + row..i * n + row + nx], -L::E[i][0], out),
+            None => {
+                let own = L::OPP[i] * n + first;
+                out.copy_from_slice(&f[own..own + nx]);
+            }
+        }
+    }
+
+    /// ρ_σ and ψ_w of every fluid node from the populations it pulls.
+    fn density_pass(&mut self) {
+        let g = self.grid;
+        let n = g.n();
+        let nxy = g.nx * g.ny;
+        let this = &*self;
+        let mut rho_w = vec![0.0; n];
+        let mut rho_g = vec![0.0; n];
+        let mut psi = vec![0.0; n];
+        rho_w
+            .par_chunks_mut(nxy)
+            .zip(rho_g.par_chunks_mut(nxy))
+            .zip(psi.par_chunks_mut(nxy))
+            .enumerate()
+            .for_each(|(z, ((rw, rg), ps))| {
+                if this.is_wall(z) {
+                    return;
+                }
+                let nx = g.nx;
+                let mut buf = vec![0.0; 2 * nx];
+                for y in 0..g.ny {
+                    let (src, _) = this.row_tables(y, z);
+                    let first = g.idx(0, y, z);
+                    let k = nx * y;
+                    rw[k..k + nx].fill(0.0);
+                    rg[k..k + nx].fill(0.0);
+                    for i in 0..L::Q {
+                        let (bw, bg) = buf.split_at_mut(nx);
+                        Self::pull_row(&this.f[WATER], n, src[i], i, first, bw);
+                        Self::pull_row(&this.f[GAS], n, src[i], i, first, bg);
+                        for x in 0..nx {
+                            rw[k + x] += bw[x];
+                            rg[k + x] += bg[x];
+                        }
+                    }
+                    for x in 0..nx {
+                        ps[k + x] = this.params.water.psi(rw[k + x], this.params.g_ww);
+                    }
+                }
+            });
+        // The wall layer takes the ψ and gas density of the fluid node above it (no force
+        // of its own).
+        if self.params.bottom_wall {
+            for k in 0..nxy {
+                psi[k] = psi[k + nxy];
+                rho_g[k] = rho_g[k + nxy];
+            }
+        }
+        self.rho = [rho_w, rho_g];
+        self.psi_w = psi;
+    }
+
+    fn collide_pass(&mut self) {
+        let g = self.grid;
+        let n = g.n();
+        let p = self.params;
+        let omega = 1.0 / p.tau;
+        let keep = 1.0 - 0.5 * omega;
+        let dst = [
+            SyncPtr(self.tmp[WATER].as_mut_ptr()),
+            SyncPtr(self.tmp[GAS].as_mut_ptr()),
+        ];
+        let u_out = SyncPtr(self.u.as_mut_ptr());
+        let this = &*self;
+        (0..g.nz).into_par_iter().for_each(|z| {
+            if this.is_wall(z) {
+                return;
+            }
+            let nx = g.nx;
+            let mut row = RowScratch::new(L::Q, nx);
+            for y in 0..g.ny {
+                let (src, nbr) = this.row_tables(y, z);
+                let first = g.idx(0, y, z);
+                row.collide::<L>(this, n, first, &src, &nbr, omega, keep);
+                for (s, buf) in row.out.iter().enumerate() {
+                    for i in 0..L::Q {
+                        let run = &buf[i * nx..(i + 1) * nx];
+                        assert!(i * n + first + nx <= L::Q * n);
+                        // SAFETY: in bounds (checked); slots (i, first..first + nx) of the
+                        // scratch are written by this row's task alone, and nothing reads
+                        // the scratch during the pass.
+                        unsafe {
+                            std::ptr::copy_nonoverlapping(
+                                run.as_ptr(),
+                                dst[s].0.add(i * n + first),
+                                nx,
+                            )
+                        };
+                    }
+                }
+                for x in 0..nx {
+                    let u = [row.u[0][x], row.u[1][x], row.u[2][x]];
+                    // SAFETY: element first + x is written by this row's task alone.
+                    unsafe { u_out.write(first + x, u) };
+                }
+            }
+        });
+    }
+
+    /// Non-equilibrium extrapolation (as [`crate::boundary::pressure`]) of both components
+    /// from the layer below: water at `rho_top`, the gas at the density below it; the
+    /// face's velocity is the tangential part of the barycentric velocity below.
+    fn top_face(&mut self, rho_top: f64) {
+        let g = self.grid;
+        let n = g.n();
+        let (zt, zb) = (g.nz - 1, g.nz - 2);
+        for y in 0..g.ny {
+            for x in 0..g.nx {
+                let (top, nb) = (g.idx(x, y, zt), g.idx(x, y, zb));
+                let mut rho = [0.0; 2];
+                let mut j = [0.0; 3];
+                for (s, f) in self.f.iter().enumerate() {
+                    for i in 0..L::Q {
+                        let v = f[i * n + nb];
+                        rho[s] += v;
+                        for (c, jc) in j.iter_mut().enumerate() {
+                            *jc += L::EF[i][c] * v;
+                        }
+                    }
+                }
+                let tot = rho[0] + rho[1];
+                let u = [j[0] / tot, j[1] / tot, j[2] / tot];
+                let u_b = [u[0], u[1], 0.0];
+                let rho_b = [rho_top, rho[GAS]];
+                for (s, f) in self.f.iter_mut().enumerate() {
+                    for i in 0..L::Q {
+                        let neq = f[i * n + nb] - feq_i::<L>(i, rho[s], u);
+                        f[i * n + top] = feq_i::<L>(i, rho_b[s], u_b) + neq;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `out[x] = s[(x + dx) mod nx]` for a row `s` of nx values and |dx| ≤ 1.
+#[inline(always)]
+fn shifted(s: &[f64], dx: i32, out: &mut [f64]) {
+    let nx = out.len();
+    match dx {
+        0 => out.copy_from_slice(s),
+        -1 => {
+            out[0] = s[nx - 1];
+            out[1..].copy_from_slice(&s[..nx - 1]);
+        }
+        _ => {
+            out[..nx - 1].copy_from_slice(&s[1..]);
+            out[nx - 1] = s[0];
+        }
+    }
+}
+
+/// One task's row buffers for the collide pass, every quantity as a run over x so that
+/// the loops over x vectorise: pulled and post-collision populations (i nx + x) of both
+/// components, the neighbours' ψ_w and ρ_g, and the row's moments, forces and velocity.
+struct RowScratch {
+    nx: usize,
+    pull: [Vec<f64>; 2],
+    out: [Vec<f64>; 2],
+    nb_psi: Vec<f64>,
+    nb_gas: Vec<f64>,
+    /// Per component: Σ_i f_i e_i, then the force.
+    j: [[Vec<f64>; 3]; 2],
+    /// Per component: Σ_i w_i (its neighbours' interaction potential) e_i.
+    sum: [[Vec<f64>; 3]; 2],
+    u: [Vec<f64>; 3],
+}
+
+impl RowScratch {
+    fn new(q: usize, nx: usize) -> Self {
+        let v = || vec![0.0; nx];
+        let v3 = || [v(), v(), v()];
+        Self {
+            nx,
+            pull: [vec![0.0; q * nx], vec![0.0; q * nx]],
+            out: [vec![0.0; q * nx], vec![0.0; q * nx]],
+            nb_psi: v(),
+            nb_gas: v(),
+            j: [v3(), v3()],
+            sum: [v3(), v3()],
+            u: v3(),
+        }
+    }
+
+    /// Pull, forces, common velocity and BGK–Guo collision of the row starting at node
+    /// `first`, into `self.out` and `self.u`.
+    #[allow(clippy::too_many_arguments)]
+    fn collide<L: Lattice>(
+        &mut self,
+        fl: &BinaryFluid<L>,
+        n: usize,
+        first: usize,
+        src: &[Option<usize>; Q_MAX],
+        nbr: &[usize; Q_MAX],
+        omega: f64,
+        keep: f64,
+    ) {
+        let nx = self.nx;
+        let p = &fl.params;
+        for s in 0..2 {
+            for c in 0..3 {
+                self.j[s][c].fill(0.0);
+                self.sum[s][c].fill(0.0);
+            }
+        }
+        for i in 0..L::Q {
+            let w = L::W[i];
+            let e = L::EF[i];
+            let (pw_nb, pg_nb) = (&mut self.nb_psi, &mut self.nb_gas);
+            shifted(&fl.psi_w[nbr[i]..nbr[i] + nx], L::E[i][0], pw_nb);
+            shifted(&fl.rho[GAS][nbr[i]..nbr[i] + nx], L::E[i][0], pg_nb);
+            for s in 0..2 {
+                let buf = &mut self.pull[s][i * nx..(i + 1) * nx];
+                BinaryFluid::<L>::pull_row(&fl.f[s], n, src[i], i, first, buf);
+            }
+            let fw = &self.pull[WATER][i * nx..(i + 1) * nx];
+            let fg = &self.pull[GAS][i * nx..(i + 1) * nx];
+            let (pw_nb, pg_nb) = (&self.nb_psi[..nx], &self.nb_gas[..nx]);
+            let [jw, jg] = &mut self.j;
+            let [sw, sg] = &mut self.sum;
+            for c in 0..3 {
+                if e[c] == 0.0 {
+                    continue;
+                }
+                let (ec, we) = (e[c], w * e[c]);
+                let (jw, jg) = (&mut jw[c][..nx], &mut jg[c][..nx]);
+                let (sw, sg) = (&mut sw[c][..nx], &mut sg[c][..nx]);
+                for x in 0..nx {
+                    jw[x] += ec * fw[x];
+                    jg[x] += ec * fg[x];
+                    sw[x] += we * (p.g_ww * pw_nb[x] + p.g_wg * pg_nb[x]);
+                    sg[x] += we * p.g_wg * pw_nb[x];
+                }
+            }
+        }
+        let rw = &fl.rho[WATER][first..first + nx];
+        let rg = &fl.rho[GAS][first..first + nx];
+        let pw = &fl.psi_w[first..first + nx];
+        // Forces (into `sum`) and the common velocity.
+        for c in 0..3 {
+            let a = p.accel[c];
+            let [sw, sg] = &mut self.sum;
+            let (sw, sg) = (&mut sw[c][..nx], &mut sg[c][..nx]);
+            let (jw, jg) = (&self.j[WATER][c][..nx], &self.j[GAS][c][..nx]);
+            let u = &mut self.u[c][..nx];
+            for x in 0..nx {
+                let f_w = -pw[x] * sw[x] + rw[x] * a;
+                let f_g = -rg[x] * sg[x] + rg[x] * a;
+                sw[x] = f_w;
+                sg[x] = f_g;
+                u[x] = (jw[x] + jg[x] + 0.5 * (f_w + f_g)) / (rw[x] + rg[x]);
+            }
+        }
+        let [u0, u1, u2] = &self.u;
+        let (u0, u1, u2) = (&u0[..nx], &u1[..nx], &u2[..nx]);
+        for i in 0..L::Q {
+            let w = L::W[i];
+            let e = L::EF[i];
+            for s in 0..2 {
+                let rho = if s == WATER { rw } else { rg };
+                let [f0, f1, f2] = &self.sum[s];
+                let (f0, f1, f2) = (&f0[..nx], &f1[..nx], &f2[..nx]);
+                let pull = &self.pull[s][i * nx..(i + 1) * nx];
+                let out = &mut self.out[s][i * nx..(i + 1) * nx];
+                for x in 0..nx {
+                    let u = [u0[x], u1[x], u2[x]];
+                    let force = [f0[x], f1[x], f2[x]];
+                    let eu = e[0] * u[0] + e[1] * u[1] + e[2] * u[2];
+                    let uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                    let ef = e[0] * force[0] + e[1] * force[1] + e[2] * force[2];
+                    let uf = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
+                    let feq = w * rho[x] * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * uu);
+                    let source = guo::source_even(w, eu, ef, uf) + guo::source_odd(w, ef);
+                    out[x] = pull[x] - omega * (pull[x] - feq) + keep * source;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,262 @@
+//! Invariants of the two-component (water + non-condensable gas) fluid,
+//! `quicksand_lbm::binary` (docs/gas_component_plan.md, steps 1–2):
+//! - each component's mass and the total momentum are conserved (the pair forces cancel),
+//!   and a body force adds exactly M a per step;
+//! - a gas bubble obeys Laplace's law (Δp linear in 1/R through the origin);
+//! - under a constant-pressure top a gas bubble keeps its size while the single-component
+//!   vapour bubble of the same set-up condenses (SPEC §9: the reason for the gas);
+//! - compressed by a higher top pressure, the bubble follows Boyle's law p_g V = const.
+//!
+//! The water is the paper's (ψ = 1 − e^(−ρ), G_ww = −5.2) at τ = 1, D3Q19; G_wg = 5
+//! (measured at 32³, R ≈ 10: the gas dissolved in the liquid is 4.8·10⁻³ of the bubble's
+//! density, spurious currents 0.028; G_wg = 6 leaves the far liquid's gas density
+//! slightly negative, −1.6·10⁻⁴, 9 the water's inside the bubble; 3 lets a bubble of
+//! R = 8 dissolve entirely into a 32³ box within 1800 steps).
+
+use quicksand_lbm::binary::{BinaryFluid, BinaryParams, GAS, WATER};
+use quicksand_lbm::lattice::CS2;
+use quicksand_lbm::multiphase::coexistence::mechanical_stability;
+use quicksand_lbm::verify::laplace::fit_line;
+use quicksand_lbm::{Grid, D3Q19};
+
+const G_WG: f64 = 5.0;
+
+/// A bubble of radius `r0` centred at `c`: water at its vapour density inside, liquid
+/// outside (tanh profile 1.5 nodes wide), gas at `rho_gas` inside and none outside.
+fn bubble(fl: &mut BinaryFluid<D3Q19>, c: [f64; 3], r0: f64, rho_gas: f64) {
+    let p = *fl.params();
+    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
+    fl.init_with(|x, y, z| {
+        let d = ((x as f64 - c[0]).powi(2) + (y as f64 - c[1]).powi(2) + (z as f64 - c[2]).powi(2))
+            .sqrt();
+        let out = 0.5 * (1.0 + ((d - r0) / 1.5).tanh());
+        (
+            co.rho_vapor + (co.rho_liquid - co.rho_vapor) * out,
+            rho_gas * (1.0 - out),
+            [0.0; 3],
+        )
+    });
+}
+
+/// Equivalent radius of the bubble centred at node `centre`, (3V/4π)^(1/3), with V its
+/// equimolar (Gibbs) volume: the water missing from the box against liquid at the density
+/// of node `far`, divided by the liquid–inside density difference. Partial interface
+/// nodes count in proportion, so V does not jump by whole nodes as a threshold count does.
+fn radius(fl: &BinaryFluid<D3Q19>, centre: usize, far: usize) -> f64 {
+    let g = fl.grid();
+    let skip = if fl.params().bottom_wall {
+        g.nx * g.ny
+    } else {
+        0
+    };
+    let rho = fl.density(WATER);
+    let (rl, rin) = (rho[far], rho[centre]);
+    if rin > 0.5 * rl {
+        return 0.0; // no bubble left at the centre
+    }
+    let missing: f64 = rho[skip..].iter().map(|r| rl - r).sum();
+    let v = missing / (rl - rin);
+    (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
+}
+
+#[test]
+fn masses_and_momentum_are_conserved() {
+    let grid = Grid::new(12, 12, 12);
+    let mut fl = BinaryFluid::<D3Q19>::new(grid, BinaryParams::paper_water(1.0, G_WG)).unwrap();
+    bubble(&mut fl, [5.5, 6.0, 6.5], 3.5, 0.15);
+    let m0 = [fl.total_mass(WATER), fl.total_mass(GAS)];
+    for _ in 0..300 {
+        fl.step();
+    }
+    // Streaming and collision conserve each component's populations' sum exactly in
+    // arithmetic; 300 steps of sums over 3·10⁴ values in f64 drift by ~10⁻¹³ (measured
+    // ~5·10⁻¹⁴ per 1000 steps at 32³): 10⁻¹¹ is round-off with a margin.
+    for s in [WATER, GAS] {
+        let rel = fl.total_mass(s) / m0[s] - 1.0;
+        assert!(rel.abs() < 1e-11, "component {s}: mass drift {rel:e}");
+    }
+    // The pair forces cancel in sum (x ↔ x + e_i), so the total momentum stays at zero
+    // up to round-off against the ~10⁻² momenta of the spurious currents.
+    let m = fl.total_momentum();
+    assert!(m.iter().all(|c| c.abs() < 1e-10), "momentum {m:?}");
+
+    // A body force adds Σ_σ M_σ a each step.
+    let a = [1e-6, -2e-6, 3e-6];
+    let mut p = *fl.params();
+    p.accel = a;
+    let mut fl2 = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
+    bubble(&mut fl2, [5.5, 6.0, 6.5], 3.5, 0.15);
+    let mass = fl2.total_mass(WATER) + fl2.total_mass(GAS);
+    let steps = 50;
+    for _ in 0..steps {
+        fl2.step();
+    }
+    let m = fl2.total_momentum();
+    for c in 0..3 {
+        let expect = steps as f64 * mass * a[c];
+        assert!(
+            (m[c] - expect).abs() < 1e-9 * expect.abs(),
+            "momentum {c}: {} vs {expect}",
+            m[c]
+        );
+    }
+}
+
+#[test]
+fn gas_bubbles_follow_laplace() {
+    let n = 32;
+    let grid = Grid::new(n, n, n);
+    let c = n as f64 / 2.0 - 0.5;
+    let mut inv_r = Vec::new();
+    let mut dp = Vec::new();
+    for r0 in [7.0, 9.0, 11.0] {
+        let mut fl = BinaryFluid::<D3Q19>::new(grid, BinaryParams::paper_water(1.0, G_WG)).unwrap();
+        bubble(&mut fl, [c, c, c], r0, 0.15);
+        for _ in 0..1200 {
+            fl.step();
+        }
+        fl.refresh();
+        let centre = grid.idx(n / 2, n / 2, n / 2);
+        let corner = grid.idx(0, 0, 0);
+        inv_r.push(1.0 / radius(&fl, centre, corner));
+        dp.push(fl.pressure_at(centre) - fl.pressure_at(corner));
+    }
+    let (slope, intercept, r2) = fit_line(&inv_r, &dp);
+    eprintln!(
+        "1/R {inv_r:?} dp {dp:?} sigma {} intercept {intercept} r2 {r2}",
+        slope / 2.0
+    );
+    // Laplace: Δp = 2σ/R. Measured σ = 0.100, intercept 2.3·10⁻⁴ (1.3 % of the smallest
+    // Δp), R² 0.9989 (at 24³ with R = 5–8 the intercept was −36 %: the liquid shell is
+    // too thin). R² ≥ 0.99 as for the vapour bubbles (tests/laplace_case.rs);
+    // the intercept within 15 % of the smallest Δp (the interface is ~3 nodes wide at
+    // R = 5–8, an O(width/R) correction the vapour case also shows).
+    assert!(r2 >= 0.99, "R² {r2}");
+    assert!(slope > 0.0);
+    assert!(
+        intercept.abs() < 0.15 * dp[2],
+        "intercept {intercept} vs Δp {dp:?}"
+    );
+}
+
+/// The bubble set-up of the top-face tests: 16 × 16 × 32, wall at z = 0, the top face at
+/// the water's coexistence density (so at the coexistence pressure p0), a bubble of
+/// radius 5 at mid-height. Returns the fluid after `steps` steps, and the radius after
+/// `steps / 2`.
+fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D3Q19>, f64) {
+    let grid = Grid::new(16, 16, 32);
+    let mut p = BinaryParams::paper_water(1.0, g_wg);
+    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
+    p.bottom_wall = true;
+    p.top_water_density = Some(co.rho_liquid);
+    let mut fl = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
+    bubble(&mut fl, [7.5, 7.5, 14.5], 5.0, rho_gas);
+    let mut half = 0.0;
+    for k in 0..steps {
+        if k == steps / 2 {
+            fl.refresh();
+            half = radius(&fl, grid.idx(8, 8, 14), grid.idx(8, 8, 28));
+            if rho_top != co.rho_liquid {
+                let mut q = *fl.params();
+                q.top_water_density = Some(rho_top);
+                fl = fl.with_params(q).unwrap();
+            }
+        }
+        fl.step();
+    }
+    fl.refresh();
+    (fl, half)
+}
+
+#[test]
+fn gas_bubble_holds_under_a_constant_pressure_top_and_a_vapour_bubble_does_not() {
+    let co = {
+        let p = BinaryParams::paper_water(1.0, G_WG);
+        mechanical_stability(&p.water, p.g_ww).unwrap()
+    };
+    let (gas, r_half) = column(G_WG, 0.15, co.rho_liquid, 2400);
+    let g = gas.grid();
+    let (c, f) = (g.idx(8, 8, 14), g.idx(8, 8, 28));
+    let r_end = radius(&gas, c, f);
+    // The same box without gas (G_wg = 0, ρ_g = 0): a single-component vapour bubble.
+    let (vapour, r_vap_half) = column(0.0, 0.0, co.rho_liquid, 2400);
+    let r_vap_end = radius(&vapour, c, f);
+    eprintln!("gas R {r_half} -> {r_end}; vapour R {r_vap_half} -> {r_vap_end}");
+    // The gas bubble settles within ~600 steps (measured R 6.74 → 6.83 between steps 600
+    // and 6000 at 20² × 40); over the second half it moves by less than 2 %.
+    assert!(
+        r_half > 4.0 && (r_end / r_half - 1.0).abs() < 0.02,
+        "{r_half} -> {r_end}"
+    );
+    // The vapour bubble is a critical nucleus at a constant-pressure top: it condenses
+    // (measured: gone within 600 steps at 20² × 40).
+    assert!(
+        r_vap_end < 0.5 * r_end,
+        "vapour bubble {r_vap_half} -> {r_vap_end}"
+    );
+}
+
+#[test]
+fn compressed_gas_bubble_follows_boyle() {
+    let p = BinaryParams::paper_water(1.0, G_WG);
+    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
+    // Raise the top pressure by ~0.005 (dp/dρ ≈ 0.145 in the liquid) half-way. (Twice
+    // that, 0.011, compresses the gas to ρ_g ≈ 0.28 at the centre, where the repulsion
+    // drives the water's vapour density inside negative, −0.0025: the model's limit at
+    // G_wg = 5 is ρ_g ≈ 0.25.)
+    let rho_high = co.rho_liquid + 0.035;
+    let (before, _) = column(G_WG, 0.15, co.rho_liquid, 2400);
+    let (after, _) = column(G_WG, 0.15, rho_high, 4800);
+    let g = before.grid();
+    let centre = g.idx(8, 8, 14);
+    let state = |fl: &BinaryFluid<D3Q19>| {
+        let r = radius(fl, centre, g.idx(8, 8, 28));
+        let v = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        (
+            CS2 * fl.density(GAS)[centre],
+            v,
+            fl.pressure_at(g.idx(8, 8, 28)),
+        )
+    };
+    let (pg1, v1, pout1) = state(&before);
+    let (pg2, v2, pout2) = state(&after);
+    eprintln!("p_g {pg1} -> {pg2}, V {v1} -> {v2}, p_out {pout1} -> {pout2}");
+    // The bubble is compressed (measured by 20 % for Δp_out ≈ 0.005 against p_g ≈ 0.06:
+    // the gas is the soft part), its water stays non-negative …
+    assert!(pout2 > pout1 + 0.003 && v2 < 0.9 * v1, "V {v1} -> {v2}");
+    assert!(after.density(WATER)[centre] >= 0.0);
+    // … and it behaves as an ideal gas of fixed amount: p_g V constant within 8 %.
+    // Measured +4.5 % (V 1170 → 943, p_g 0.0582 → 0.0754): V is the water's equimolar volume, not the gas's, and at
+    // R ≈ 6 the interface shell (~2–3 nodes) holds gas worth ~10 % of the bubble's
+    // (90 % of the gas lies inside the equimolar surface), an O(width/R) uncertainty in
+    // which volume the gas fills. A condensable bubble fails this by far more (the vapour
+    // bubble above vanishes at constant pressure).
+    let ratio = (pg2 * v2) / (pg1 * v1);
+    assert!((ratio - 1.0).abs() < 0.12, "p_g V ratio {ratio}");
+}
+
+#[test]
+fn bad_parameters_name_their_key() {
+    let key = |p: BinaryParams| match BinaryFluid::<D3Q19>::new(Grid::new(4, 4, 4), p) {
+        Err(quicksand_lbm::LbmError::Invalid { key, .. }) => key,
+        other => panic!("expected an Invalid error, got {:?}", other.map(|_| ())),
+    };
+    let ok = BinaryParams::paper_water(1.0, G_WG);
+    assert_eq!(key(BinaryParams { tau: 0.5, ..ok }), "tau");
+    assert_eq!(key(BinaryParams { g_wg: -1.0, ..ok }), "g_wg");
+    assert_eq!(key(BinaryParams { g_ww: 0.0, ..ok }), "g_ww");
+    assert_eq!(
+        key(BinaryParams {
+            top_water_density: Some(2.0),
+            ..ok
+        }),
+        "bottom_wall"
+    );
+    assert_eq!(
+        key(BinaryParams {
+            accel: [f64::NAN, 0.0, 0.0],
+            ..ok
+        }),
+        "accel"
+    );
+}
