@@ -141,6 +141,12 @@ pub struct BinaryFluid<L: Lattice> {
     rho: [Vec<f64>; 2],
     /// Barycentric velocity (with the half-force term) from the last collide pass.
     u: Vec<[f64; 3]>,
+    /// Solid nodes (static: halfway bounce-back for both components).
+    solid: Vec<bool>,
+    /// Per (y, z) row: whether any of its nodes is solid.
+    row_solid: Vec<bool>,
+    /// The solid nodes, in index order (their neutral ψ after each density pass).
+    solid_ids: Vec<usize>,
     steps: u64,
     _l: std::marker::PhantomData<L>,
 }
@@ -169,9 +175,17 @@ impl<L: Lattice> BinaryFluid<L> {
             psi_w: vec![0.0; n],
             rho: [vec![0.0; n], vec![0.0; n]],
             u: vec![[0.0; 3]; n],
+            solid: vec![false; n],
+            row_solid: vec![false; grid.rows()],
+            solid_ids: Vec::new(),
             steps: 0,
             _l: std::marker::PhantomData,
         };
+        if params.bottom_wall {
+            for id in 0..grid.nx * grid.ny {
+                fl.set_solid(id);
+            }
+        }
         fl.init_with(|_, _, _| (1.0, 0.0, [0.0; 3]));
         Ok(fl)
     }
@@ -203,14 +217,38 @@ impl<L: Lattice> BinaryFluid<L> {
         self.steps
     }
 
-    /// Sets every node to equilibrium at (ρ_w, ρ_g, u) = `init(x, y, z)`; the wall layer
-    /// (if any) holds nothing.
+    /// Makes node `id` a static solid (halfway bounce-back for both components, neutral
+    /// wetting: its ψ_w and ρ_g are the means of its fluid neighbours', so it exerts no
+    /// Shan–Chen force of its own). Its populations are discarded.
+    pub fn set_solid(&mut self, id: usize) {
+        if self.solid[id] {
+            return;
+        }
+        let n = self.grid.n();
+        self.solid[id] = true;
+        self.row_solid[id / self.grid.nx] = true;
+        let at = self.solid_ids.partition_point(|&s| s < id);
+        self.solid_ids.insert(at, id);
+        for f in &mut self.f {
+            for i in 0..L::Q {
+                f[i * n + id] = 0.0;
+            }
+        }
+    }
+
+    /// Whether node `id` is solid.
+    pub fn is_solid(&self, id: usize) -> bool {
+        self.solid[id]
+    }
+
+    /// Sets every fluid node to equilibrium at (ρ_w, ρ_g, u) = `init(x, y, z)`; solid
+    /// nodes hold nothing.
     pub fn init_with(&mut self, init: impl Fn(usize, usize, usize) -> (f64, f64, [f64; 3])) {
         let g = self.grid;
         let n = g.n();
         for id in 0..n {
             let [x, y, z] = g.coords(id);
-            let (rw, rg, u) = if self.is_wall(z) {
+            let (rw, rg, u) = if self.solid[id] {
                 (0.0, 0.0, [0.0; 3])
             } else {
                 init(x, y, z)
@@ -222,10 +260,6 @@ impl<L: Lattice> BinaryFluid<L> {
         }
         self.density_pass();
         self.u.iter_mut().for_each(|u| *u = [0.0; 3]);
-    }
-
-    fn is_wall(&self, z: usize) -> bool {
-        self.params.bottom_wall && z == 0
     }
 
     /// Post-collision population i of component σ at node `id`.
@@ -255,22 +289,10 @@ impl<L: Lattice> BinaryFluid<L> {
         self.params.pressure(self.rho[WATER][id], self.rho[GAS][id])
     }
 
-    /// Total mass of component σ (fluid nodes; post-collision populations, which stream
-    /// without loss).
+    /// Total mass of component σ (post-collision populations, which stream without loss;
+    /// solid nodes hold none).
     pub fn total_mass(&self, sigma: usize) -> f64 {
-        let n = self.grid.n();
-        let start = if self.params.bottom_wall {
-            self.grid.nx * self.grid.ny
-        } else {
-            0
-        };
-        (0..L::Q)
-            .map(|i| {
-                self.f[sigma][i * n + start..(i + 1) * n]
-                    .iter()
-                    .sum::<f64>()
-            })
-            .sum()
+        self.f[sigma].iter().sum()
     }
 
     /// Total momentum Σ_σ Σ_i f_σi e_i (post-collision).
@@ -299,37 +321,38 @@ impl<L: Lattice> BinaryFluid<L> {
         self.steps += 1;
     }
 
-    /// Per direction i, for the row (y, z): the first node of the row that the row's nodes
-    /// pull population i from (`None` where that row is the wall: halfway bounce-back),
-    /// and the first node of the row of their neighbours x + e_i.
+    /// Per direction i, for the row (y, z): the first node of the row its nodes pull
+    /// population i from, and the first node of the row of their neighbours x + e_i.
     #[inline(always)]
-    fn row_tables(&self, y: usize, z: usize) -> ([Option<usize>; Q_MAX], [usize; Q_MAX]) {
+    fn row_tables(&self, y: usize, z: usize) -> ([usize; Q_MAX], [usize; Q_MAX]) {
         let g = self.grid;
-        let mut src = [None; Q_MAX];
+        let mut src = [0; Q_MAX];
         let mut nbr = [0; Q_MAX];
         for i in 0..L::Q {
             let e = L::E[i];
-            let zs = Grid::wrap(z, -e[2], g.nz);
-            if !self.is_wall(zs) {
-                src[i] = Some(g.idx(0, Grid::wrap(y, -e[1], g.ny), zs));
-            }
+            src[i] = g.idx(0, Grid::wrap(y, -e[1], g.ny), Grid::wrap(z, -e[2], g.nz));
             nbr[i] = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
         }
         (src, nbr)
     }
 
-    /// Population i that the nodes of the row starting at node `first` pull, into `out`
-    /// (nx values, in x order): the source row `src` shifted by e_i,x periodically, or
-    /// where the source is the wall the row's own slots ī (halfway bounce-back). One
-    /// contiguous run per direction, so the passes read each population array in order.
+    /// Population i of component σ that the nodes of the row starting at node `first`
+    /// pull, into `out` (nx values, in x order): the source row `src` shifted by e_i,x
+    /// periodically — one contiguous run per direction, so the passes read each
+    /// population array in order — and, where the source node is solid, the node's own
+    /// slot ī (halfway bounce-back).
     #[inline(always)]
-    fn pull_row(f: &[f64], n: usize, src: Option<usize>, i: usize, first: usize, out: &mut [f64]) {
-        let nx = out.len();
-        match src {
-            Some(row) => shifted(&f[i * n + row..i * n + row + nx], -L::E[i][0], out),
-            None => {
-                let own = L::OPP[i] * n + first;
-                out.copy_from_slice(&f[own..own + nx]);
+    fn pull_row(&self, sigma: usize, src: usize, i: usize, first: usize, out: &mut [f64]) {
+        let (n, nx) = (self.grid.n(), out.len());
+        let f = &self.f[sigma];
+        let ex = L::E[i][0];
+        shifted(&f[i * n + src..i * n + src + nx], -ex, out);
+        if self.row_solid[src / nx] {
+            let own = L::OPP[i] * n + first;
+            for (x, o) in out.iter_mut().enumerate() {
+                if self.solid[src + Grid::wrap(x, -ex, nx)] {
+                    *o = f[own + x];
+                }
             }
         }
     }
@@ -349,9 +372,6 @@ impl<L: Lattice> BinaryFluid<L> {
             .zip(psi.par_chunks_mut(nxy))
             .enumerate()
             .for_each(|(z, ((rw, rg), ps))| {
-                if this.is_wall(z) {
-                    return;
-                }
                 let nx = g.nx;
                 let mut buf = vec![0.0; 2 * nx];
                 for y in 0..g.ny {
@@ -362,8 +382,8 @@ impl<L: Lattice> BinaryFluid<L> {
                     rg[k..k + nx].fill(0.0);
                     for i in 0..L::Q {
                         let (bw, bg) = buf.split_at_mut(nx);
-                        Self::pull_row(&this.f[WATER], n, src[i], i, first, bw);
-                        Self::pull_row(&this.f[GAS], n, src[i], i, first, bg);
+                        this.pull_row(WATER, src[i], i, first, bw);
+                        this.pull_row(GAS, src[i], i, first, bg);
                         for x in 0..nx {
                             rw[k + x] += bw[x];
                             rg[k + x] += bg[x];
@@ -372,14 +392,31 @@ impl<L: Lattice> BinaryFluid<L> {
                     for x in 0..nx {
                         ps[k + x] = this.params.water.psi(rw[k + x], this.params.g_ww);
                     }
+                    if this.row_solid[first / nx] {
+                        for x in 0..nx {
+                            if this.solid[first + x] {
+                                (rw[k + x], rg[k + x], ps[k + x]) = (0.0, 0.0, 0.0);
+                            }
+                        }
+                    }
                 }
             });
-        // The wall layer takes the ψ and gas density of the fluid node above it (no force
-        // of its own).
-        if self.params.bottom_wall {
-            for k in 0..nxy {
-                psi[k] = psi[k + nxy];
-                rho_g[k] = rho_g[k + nxy];
+        // Neutral wetting: each solid node takes the mean ψ_w and ρ_g of its fluid
+        // neighbours (read from fluid nodes only, so the order does not matter).
+        for &id in &self.solid_ids {
+            let [x, y, z] = g.coords(id);
+            let (mut sp, mut sg, mut k) = (0.0, 0.0, 0);
+            for i in 1..L::Q {
+                let nb = g.neighbor(x, y, z, L::E[i]);
+                if !self.solid[nb] {
+                    sp += psi[nb];
+                    sg += rho_g[nb];
+                    k += 1;
+                }
+            }
+            if k > 0 {
+                psi[id] = sp / k as f64;
+                rho_g[id] = sg / k as f64;
             }
         }
         self.rho = [rho_w, rho_g];
@@ -399,15 +436,15 @@ impl<L: Lattice> BinaryFluid<L> {
         let u_out = SyncPtr(self.u.as_mut_ptr());
         let this = &*self;
         (0..g.nz).into_par_iter().for_each(|z| {
-            if this.is_wall(z) {
-                return;
-            }
             let nx = g.nx;
             let mut row = RowScratch::new(L::Q, nx);
             for y in 0..g.ny {
                 let (src, nbr) = this.row_tables(y, z);
                 let first = g.idx(0, y, z);
-                row.collide::<L>(this, n, first, &src, &nbr, omega, keep);
+                row.collide::<L>(this, first, &src, &nbr, omega, keep);
+                if this.row_solid[first / nx] {
+                    row.clear_solids(&this.solid[first..first + nx]);
+                }
                 for (s, buf) in row.out.iter().enumerate() {
                     for i in 0..L::Q {
                         let run = &buf[i * nx..(i + 1) * nx];
@@ -443,6 +480,9 @@ impl<L: Lattice> BinaryFluid<L> {
         for y in 0..g.ny {
             for x in 0..g.nx {
                 let (top, nb) = (g.idx(x, y, zt), g.idx(x, y, zb));
+                if self.solid[top] || self.solid[nb] {
+                    continue;
+                }
                 let mut rho = [0.0; 2];
                 let mut j = [0.0; 3];
                 for (s, f) in self.f.iter().enumerate() {
@@ -503,6 +543,22 @@ struct RowScratch {
 }
 
 impl RowScratch {
+    /// Zero populations and velocity for the row's solid nodes (their lanes computed
+    /// from nothing).
+    fn clear_solids(&mut self, solid: &[bool]) {
+        let nx = self.nx;
+        for (x, _) in solid.iter().enumerate().filter(|(_, &s)| s) {
+            for out in &mut self.out {
+                for v in out.iter_mut().skip(x).step_by(nx) {
+                    *v = 0.0;
+                }
+            }
+            for u in &mut self.u {
+                u[x] = 0.0;
+            }
+        }
+    }
+
     fn new(q: usize, nx: usize) -> Self {
         let v = || vec![0.0; nx];
         let v3 = || [v(), v(), v()];
@@ -524,9 +580,8 @@ impl RowScratch {
     fn collide<L: Lattice>(
         &mut self,
         fl: &BinaryFluid<L>,
-        n: usize,
         first: usize,
-        src: &[Option<usize>; Q_MAX],
+        src: &[usize; Q_MAX],
         nbr: &[usize; Q_MAX],
         omega: f64,
         keep: f64,
@@ -547,7 +602,7 @@ impl RowScratch {
             shifted(&fl.rho[GAS][nbr[i]..nbr[i] + nx], L::E[i][0], pg_nb);
             for s in 0..2 {
                 let buf = &mut self.pull[s][i * nx..(i + 1) * nx];
-                BinaryFluid::<L>::pull_row(&fl.f[s], n, src[i], i, first, buf);
+                fl.pull_row(s, src[i], i, first, buf);
             }
             let fw = &self.pull[WATER][i * nx..(i + 1) * nx];
             let fg = &self.pull[GAS][i * nx..(i + 1) * nx];

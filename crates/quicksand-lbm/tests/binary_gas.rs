@@ -102,6 +102,48 @@ fn masses_and_momentum_are_conserved() {
     }
 }
 
+/// Static solids (a sphere and the floor) bounce both components back: each component's
+/// mass stays to round-off, and a solid node never holds fluid.
+#[test]
+fn solids_conserve_both_components() {
+    let grid = Grid::new(12, 12, 14);
+    let mut p = BinaryParams::paper_water(1.0, G_WG);
+    p.bottom_wall = true;
+    let mut fl = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
+    let mut solids = Vec::new();
+    for id in 0..grid.n() {
+        let [x, y, z] = grid.coords(id);
+        let d2 = (x as f64 - 3.0).powi(2) + (y as f64 - 3.0).powi(2) + (z as f64 - 4.0).powi(2);
+        if d2 < 6.25 {
+            fl.set_solid(id);
+            solids.push(id);
+        }
+    }
+    // The bubble touches the sphere (centre distance 5.1 against radii 2.5 + 3.5).
+    bubble(&mut fl, [6.0, 6.0, 6.0], 3.5, 0.15);
+    let m0 = [fl.total_mass(WATER), fl.total_mass(GAS)];
+    for _ in 0..300 {
+        fl.step();
+    }
+    // As in the periodic case: round-off, 10⁻¹¹ relative (the floor's and the sphere's
+    // bounce-back returns every population that meets them).
+    for s in [WATER, GAS] {
+        let rel = fl.total_mass(s) / m0[s] - 1.0;
+        assert!(rel.abs() < 1e-11, "component {s}: mass drift {rel:e}");
+    }
+    for &id in solids.iter().chain(&[grid.idx(5, 5, 0)]) {
+        assert!(fl.is_solid(id));
+        for i in 0..19 {
+            assert_eq!(fl.population(WATER, i, id), 0.0);
+            assert_eq!(fl.population(GAS, i, id), 0.0);
+        }
+    }
+    assert!(fl
+        .velocity()
+        .iter()
+        .all(|u| u.iter().all(|c| c.is_finite())));
+}
+
 #[test]
 fn gas_bubbles_follow_laplace() {
     let n = 32;
