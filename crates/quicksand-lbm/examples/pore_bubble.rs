@@ -1,7 +1,8 @@
 //! A gas bubble in a pore of fixed spheres versus the same bubble in free liquid: how
 //! much water each column takes in when its top pressure is raised (the bubble's
 //! compliance, docs/gas_component_plan.md). Usage:
-//! `cargo run --release -p quicksand-lbm --example pore_bubble -- [spheres 0|1] [bubble 0|1]`
+//! `cargo run --release -p quicksand-lbm --example pore_bubble -- SPHERES(0|1) BUBBLE(0|1) [STEPS] [STEPS_AFTER]`:
+//! STEPS at the coexistence pressure, then STEPS_AFTER with the top density 0.035 higher.
 use quicksand_lbm::binary::{BinaryFluid, BinaryParams, GAS, WATER};
 use quicksand_lbm::multiphase::coexistence::mechanical_stability;
 use quicksand_lbm::{Grid, D3Q19};
@@ -58,9 +59,10 @@ fn main() {
             fl.total_mass(WATER), fl.total_mass(GAS), fl.density(WATER)[centre], fl.density(GAS)[centre],
             fl.pressure_at(grid.idx(12, 12, 45)));
     };
-    let steps = 3000;
+    let steps = a.get(2).copied().unwrap_or(3000);
+    let after = a.get(3).copied().unwrap_or(steps);
     let mut m_before = 0.0;
-    for k in 0..2 * steps {
+    for k in 0..steps + after {
         if k % 1000 == 0 {
             report(&mut fl, k);
         }
@@ -72,7 +74,7 @@ fn main() {
         }
         fl.step();
     }
-    report(&mut fl, 2 * steps);
+    report(&mut fl, steps + after);
     let fluid = (0..grid.n()).filter(|&i| !fl.is_solid(i)).count();
     println!(
         "fluid nodes {fluid}; water taken in {:.3} (lattice mass)",

@@ -471,8 +471,12 @@ impl<L: Lattice> BinaryFluid<L> {
     }
 
     /// Non-equilibrium extrapolation (as [`crate::boundary::pressure`]) of both components
-    /// from the layer below: water at `rho_top`, the gas at the density below it; the
-    /// face's velocity is the tangential part of the barycentric velocity below.
+    /// from the layer below: water at `rho_top`, the gas at the density below it (zero
+    /// normal gradient); the face's velocity is the tangential part of the barycentric
+    /// velocity below. The gas populations are then scaled to the gas mass the top node
+    /// held before the overwrite, so no gas enters or leaves through the face (without it
+    /// the extrapolation gained 0.2 % of a column's gas per 2000 steps, measured with the
+    /// `pore_bubble` example): a bubble cannot vent, the face is a reservoir of water only.
     fn top_face(&mut self, rho_top: f64) {
         let g = self.grid;
         let n = g.n();
@@ -499,9 +503,19 @@ impl<L: Lattice> BinaryFluid<L> {
                 let u_b = [u[0], u[1], 0.0];
                 let rho_b = [rho_top, rho[GAS]];
                 for (s, f) in self.f.iter_mut().enumerate() {
+                    let held: f64 = (0..L::Q).map(|i| f[i * n + top]).sum();
+                    let mut sum = 0.0;
                     for i in 0..L::Q {
                         let neq = f[i * n + nb] - feq_i::<L>(i, rho[s], u);
-                        f[i * n + top] = feq_i::<L>(i, rho_b[s], u_b) + neq;
+                        let v = feq_i::<L>(i, rho_b[s], u_b) + neq;
+                        f[i * n + top] = v;
+                        sum += v;
+                    }
+                    if s == GAS && sum > 0.0 && held >= 0.0 {
+                        let scale = held / sum;
+                        for i in 0..L::Q {
+                            f[i * n + top] *= scale;
+                        }
                     }
                 }
             }

@@ -184,8 +184,8 @@ fn gas_bubbles_follow_laplace() {
 /// The bubble set-up of the top-face tests: 16 × 16 × 32, wall at z = 0, the top face at
 /// the water's coexistence density (so at the coexistence pressure p0), a bubble of
 /// radius 5 at mid-height. Returns the fluid after `steps` steps, and the radius after
-/// `steps / 2`.
-fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D3Q19>, f64) {
+/// `steps / 2` and the initial gas mass.
+fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D3Q19>, f64, f64) {
     let grid = Grid::new(16, 16, 32);
     let mut p = BinaryParams::paper_water(1.0, g_wg);
     let co = mechanical_stability(&p.water, p.g_ww).unwrap();
@@ -193,6 +193,7 @@ fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D
     p.top_water_density = Some(co.rho_liquid);
     let mut fl = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
     bubble(&mut fl, [7.5, 7.5, 14.5], 5.0, rho_gas);
+    let gas0 = fl.total_mass(GAS);
     let mut half = 0.0;
     for k in 0..steps {
         if k == steps / 2 {
@@ -207,7 +208,7 @@ fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D
         fl.step();
     }
     fl.refresh();
-    (fl, half)
+    (fl, half, gas0)
 }
 
 #[test]
@@ -216,16 +217,17 @@ fn gas_bubble_holds_under_a_constant_pressure_top_and_a_vapour_bubble_does_not()
         let p = BinaryParams::paper_water(1.0, G_WG);
         mechanical_stability(&p.water, p.g_ww).unwrap()
     };
-    let (gas, r_half) = column(G_WG, 0.15, co.rho_liquid, 2400);
+    let (gas, r_half, gas0) = column(G_WG, 0.15, co.rho_liquid, 2400);
     let g = gas.grid();
     let (c, f) = (g.idx(8, 8, 14), g.idx(8, 8, 28));
     let r_end = radius(&gas, c, f);
     // The same box without gas (G_wg = 0, ρ_g = 0): a single-component vapour bubble.
-    let (vapour, r_vap_half) = column(0.0, 0.0, co.rho_liquid, 2400);
+    let (vapour, r_vap_half, _) = column(0.0, 0.0, co.rho_liquid, 2400);
     let r_vap_end = radius(&vapour, c, f);
     eprintln!("gas R {r_half} -> {r_end}; vapour R {r_vap_half} -> {r_vap_end}");
     // The gas bubble settles within ~600 steps (measured R 6.74 → 6.83 between steps 600
-    // and 6000 at 20² × 40); over the second half it moves by less than 2 %.
+    // and 6000 at 20² × 40); over the second half it moves by less than 2 % (measured
+    // here: R 6.50 → 6.54, +0.65 %).
     assert!(
         r_half > 4.0 && (r_end / r_half - 1.0).abs() < 0.02,
         "{r_half} -> {r_end}"
@@ -247,8 +249,8 @@ fn compressed_gas_bubble_follows_boyle() {
     // drives the water's vapour density inside negative, −0.0025: the model's limit at
     // G_wg = 5 is ρ_g ≈ 0.25.)
     let rho_high = co.rho_liquid + 0.035;
-    let (before, _) = column(G_WG, 0.15, co.rho_liquid, 2400);
-    let (after, _) = column(G_WG, 0.15, rho_high, 4800);
+    let (before, _, _) = column(G_WG, 0.15, co.rho_liquid, 2400);
+    let (after, _, _) = column(G_WG, 0.15, rho_high, 4800);
     let g = before.grid();
     let centre = g.idx(8, 8, 14);
     let state = |fl: &BinaryFluid<D3Q19>| {
