@@ -4,8 +4,9 @@
 //!   and a body force adds exactly M a per step;
 //! - a gas bubble obeys Laplace's law (Δp linear in 1/R through the origin);
 //! - under a constant-pressure top a gas bubble keeps its size while the single-component
-//!   vapour bubble of the same set-up condenses (SPEC §9: the reason for the gas);
-//! - compressed by a higher top pressure, the bubble follows Boyle's law p_g V = const.
+//!   vapour bubble of the same set-up condenses (SPEC §9: the reason for the gas), and
+//!   compressed by a higher top pressure it follows Boyle's law p_g V = const (the
+//!   `verify gas-bubble` case, `quicksand_lbm::verify::gas_bubble`).
 //!
 //! The water is the paper's (ψ = 1 − e^(−ρ), G_ww = −5.2) at τ = 1, D3Q19; G_wg = 5
 //! (measured at 32³, R ≈ 10: the gas dissolved in the liquid is 4.8·10⁻³ of the bubble's
@@ -14,8 +15,8 @@
 //! R = 8 dissolve entirely into a 32³ box within 1800 steps).
 
 use quicksand_lbm::binary::{BinaryFluid, BinaryParams, GAS, WATER};
-use quicksand_lbm::lattice::CS2;
 use quicksand_lbm::multiphase::coexistence::mechanical_stability;
+use quicksand_lbm::verify::gas_bubble::{self, GasBubbleInput};
 use quicksand_lbm::verify::laplace::fit_line;
 use quicksand_lbm::{Grid, D3Q19};
 
@@ -38,24 +39,9 @@ fn bubble(fl: &mut BinaryFluid<D3Q19>, c: [f64; 3], r0: f64, rho_gas: f64) {
     });
 }
 
-/// Equivalent radius of the bubble centred at node `centre`, (3V/4π)^(1/3), with V its
-/// equimolar (Gibbs) volume: the water missing from the box against liquid at the density
-/// of node `far`, divided by the liquid–inside density difference. Partial interface
-/// nodes count in proportion, so V does not jump by whole nodes as a threshold count does.
+/// Equivalent radius (3V/4π)^(1/3) of the bubble at `centre`, V its equimolar volume.
 fn radius(fl: &BinaryFluid<D3Q19>, centre: usize, far: usize) -> f64 {
-    let g = fl.grid();
-    let skip = if fl.params().bottom_wall {
-        g.nx * g.ny
-    } else {
-        0
-    };
-    let rho = fl.density(WATER);
-    let (rl, rin) = (rho[far], rho[centre]);
-    if rin > 0.5 * rl {
-        return 0.0; // no bubble left at the centre
-    }
-    let missing: f64 = rho[skip..].iter().map(|r| rl - r).sum();
-    let v = missing / (rl - rin);
+    let v = gas_bubble::equimolar_volume(fl, centre, far);
     (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
 }
 
@@ -181,102 +167,82 @@ fn gas_bubbles_follow_laplace() {
     );
 }
 
-/// The bubble set-up of the top-face tests: 16 × 16 × 32, wall at z = 0, the top face at
-/// the water's coexistence density (so at the coexistence pressure p0), a bubble of
-/// radius 5 at mid-height. Returns the fluid after `steps` steps, and the radius after
-/// `steps / 2` and the initial gas mass.
-fn column(g_wg: f64, rho_gas: f64, rho_top: f64, steps: usize) -> (BinaryFluid<D3Q19>, f64, f64) {
-    let grid = Grid::new(16, 16, 32);
-    let mut p = BinaryParams::paper_water(1.0, g_wg);
-    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
-    p.bottom_wall = true;
-    p.top_water_density = Some(co.rho_liquid);
-    let mut fl = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
-    bubble(&mut fl, [7.5, 7.5, 14.5], 5.0, rho_gas);
-    let gas0 = fl.total_mass(GAS);
-    let mut half = 0.0;
-    for k in 0..steps {
-        if k == steps / 2 {
-            fl.refresh();
-            half = radius(&fl, grid.idx(8, 8, 14), grid.idx(8, 8, 28));
-            if rho_top != co.rho_liquid {
-                let mut q = *fl.params();
-                q.top_water_density = Some(rho_top);
-                fl = fl.with_params(q).unwrap();
-            }
-        }
-        fl.step();
+/// The `verify gas-bubble` case at a small size: 16 × 16 × 32, R = 5, 2400 steps per
+/// phase (the default is 24² × 48, R = 7, 4000 steps).
+fn small() -> GasBubbleInput {
+    GasBubbleInput {
+        nx: 16,
+        nz: 32,
+        radius: 5.0,
+        steps: 2400,
+        ..Default::default()
     }
-    fl.refresh();
-    (fl, half, gas0)
+}
+
+/// Under a constant-pressure top the gas bubble keeps its size and its gas, the vapour
+/// bubble of the same column condenses, and the compressed gas bubble follows Boyle.
+/// Measured (this size): R 6.50 → 6.54 over the second half (+0.65 %; tolerance 2 %:
+/// it settles within ~600 steps); the vapour bubble gone (R = 0) by step 1200; gas mass
+/// to round-off; with the top density 0.035 higher (Δp_out ≈ 0.005 against p_g ≈ 0.06)
+/// V 1171 → 942 (−20 %), p_g 0.0582 → 0.0754, p_g V +4.2 % (tolerance 8 %: V is the
+/// water's equimolar volume, and at R ≈ 6 the 2–3-node interface shell holds ~10 % of
+/// the gas). Twice that top rise compresses the gas to ρ_g ≈ 0.28, where the repulsion
+/// drives the water inside negative (−0.0025): `rho_gas` is limited to 0.25.
+#[test]
+fn gas_bubble_holds_condenses_without_gas_and_follows_boyle() {
+    let r = gas_bubble::run(&small()).unwrap();
+    let m = |k: &str| r.metrics[k].as_f64().unwrap();
+    eprintln!("{}", r.to_text());
+    assert!(r.pass, "{}", r.to_text());
+    assert!(m("gas_radius_half") > 4.0);
+    assert!(m("vapour_radius_end") < 0.5 * m("gas_radius_end"));
+    assert!(m("volume_after") < 0.9 * m("volume_before"));
+    assert!((m("boyle_ratio") - 1.0).abs() < 0.08);
 }
 
 #[test]
-fn gas_bubble_holds_under_a_constant_pressure_top_and_a_vapour_bubble_does_not() {
-    let co = {
-        let p = BinaryParams::paper_water(1.0, G_WG);
-        mechanical_stability(&p.water, p.g_ww).unwrap()
+fn gas_bubble_inputs_name_their_key() {
+    let key = |inp: GasBubbleInput| match gas_bubble::run(&inp) {
+        Err(quicksand_lbm::LbmError::Invalid { key, .. }) => key,
+        other => panic!("expected an Invalid error, got {:?}", other.map(|_| ())),
     };
-    let (gas, r_half, gas0) = column(G_WG, 0.15, co.rho_liquid, 2400);
-    let g = gas.grid();
-    let (c, f) = (g.idx(8, 8, 14), g.idx(8, 8, 28));
-    let r_end = radius(&gas, c, f);
-    // The same box without gas (G_wg = 0, ρ_g = 0): a single-component vapour bubble.
-    let (vapour, r_vap_half, _) = column(0.0, 0.0, co.rho_liquid, 2400);
-    let r_vap_end = radius(&vapour, c, f);
-    eprintln!("gas R {r_half} -> {r_end}; vapour R {r_vap_half} -> {r_vap_end}");
-    // The gas bubble settles within ~600 steps (measured R 6.74 → 6.83 between steps 600
-    // and 6000 at 20² × 40); over the second half it moves by less than 2 % (measured
-    // here: R 6.50 → 6.54, +0.65 %).
-    assert!(
-        r_half > 4.0 && (r_end / r_half - 1.0).abs() < 0.02,
-        "{r_half} -> {r_end}"
+    assert_eq!(key(GasBubbleInput { nx: 10, ..small() }), "nx");
+    assert_eq!(key(GasBubbleInput { nz: 20, ..small() }), "nz");
+    assert_eq!(
+        key(GasBubbleInput {
+            radius: 2.0,
+            ..small()
+        }),
+        "radius"
     );
-    // The vapour bubble is a critical nucleus at a constant-pressure top: it condenses
-    // (measured: gone within 600 steps at 20² × 40).
-    assert!(
-        r_vap_end < 0.5 * r_end,
-        "vapour bubble {r_vap_half} -> {r_vap_end}"
+    assert_eq!(
+        key(GasBubbleInput {
+            rho_gas: 0.3,
+            ..small()
+        }),
+        "rho_gas"
     );
-}
-
-#[test]
-fn compressed_gas_bubble_follows_boyle() {
-    let p = BinaryParams::paper_water(1.0, G_WG);
-    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
-    // Raise the top pressure by ~0.005 (dp/dρ ≈ 0.145 in the liquid) half-way. (Twice
-    // that, 0.011, compresses the gas to ρ_g ≈ 0.28 at the centre, where the repulsion
-    // drives the water's vapour density inside negative, −0.0025: the model's limit at
-    // G_wg = 5 is ρ_g ≈ 0.25.)
-    let rho_high = co.rho_liquid + 0.035;
-    let (before, _, _) = column(G_WG, 0.15, co.rho_liquid, 2400);
-    let (after, _, _) = column(G_WG, 0.15, rho_high, 4800);
-    let g = before.grid();
-    let centre = g.idx(8, 8, 14);
-    let state = |fl: &BinaryFluid<D3Q19>| {
-        let r = radius(fl, centre, g.idx(8, 8, 28));
-        let v = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        (
-            CS2 * fl.density(GAS)[centre],
-            v,
-            fl.pressure_at(g.idx(8, 8, 28)),
-        )
-    };
-    let (pg1, v1, pout1) = state(&before);
-    let (pg2, v2, pout2) = state(&after);
-    eprintln!("p_g {pg1} -> {pg2}, V {v1} -> {v2}, p_out {pout1} -> {pout2}");
-    // The bubble is compressed (measured by 20 % for Δp_out ≈ 0.005 against p_g ≈ 0.06:
-    // the gas is the soft part), its water stays non-negative …
-    assert!(pout2 > pout1 + 0.003 && v2 < 0.9 * v1, "V {v1} -> {v2}");
-    assert!(after.density(WATER)[centre] >= 0.0);
-    // … and it behaves as an ideal gas of fixed amount: p_g V constant within 8 %.
-    // Measured +4.5 % (V 1170 → 943, p_g 0.0582 → 0.0754): V is the water's equimolar volume, not the gas's, and at
-    // R ≈ 6 the interface shell (~2–3 nodes) holds gas worth ~10 % of the bubble's
-    // (90 % of the gas lies inside the equimolar surface), an O(width/R) uncertainty in
-    // which volume the gas fills. A condensable bubble fails this by far more (the vapour
-    // bubble above vanishes at constant pressure).
-    let ratio = (pg2 * v2) / (pg1 * v1);
-    assert!((ratio - 1.0).abs() < 0.12, "p_g V ratio {ratio}");
+    assert_eq!(
+        key(GasBubbleInput {
+            steps: 10,
+            ..small()
+        }),
+        "steps"
+    );
+    assert_eq!(
+        key(GasBubbleInput {
+            top_rise: 0.0,
+            ..small()
+        }),
+        "top_rise"
+    );
+    assert_eq!(
+        key(GasBubbleInput {
+            tau: 0.4,
+            ..small()
+        }),
+        "tau"
+    );
 }
 
 #[test]

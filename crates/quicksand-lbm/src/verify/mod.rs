@@ -2,6 +2,7 @@
 //! [`Report`](quicksand_report::Report); the binary prints it.
 
 pub mod coexistence;
+pub mod gas_bubble;
 pub mod laplace;
 pub mod poiseuille;
 pub mod pressure_tensor;

@@ -1,10 +1,10 @@
-//! `verify coexistence|laplace|poiseuille|taylor-green` and `bench lbm`: flags, their
+//! `verify coexistence|laplace|poiseuille|taylor-green|gas-bubble` and `bench lbm`: flags, their
 //! validation, and dispatch into quicksand-lbm.
 
 use anyhow::bail;
 use clap::{Args, Subcommand};
 use quicksand_lbm::multiphase::eos::Potential;
-use quicksand_lbm::verify::{coexistence, laplace, poiseuille, taylor_green};
+use quicksand_lbm::verify::{coexistence, gas_bubble, laplace, poiseuille, taylor_green};
 use quicksand_lbm::{collision::MAGIC_DEFAULT, Collision, Forcing, LatticeKind, Precision};
 use quicksand_report::Report;
 
@@ -18,6 +18,31 @@ pub enum FluidCase {
     Poiseuille(PoiseuilleArgs),
     /// Decay of a 3-D Taylor–Green vortex: measured viscosity vs c_s²(τ − ½).
     TaylorGreen(TaylorGreenArgs),
+    /// Water with a non-condensable gas: a gas bubble under a constant-pressure top keeps
+    /// its size (the vapour bubble condenses) and follows Boyle when compressed.
+    GasBubble(GasBubbleArgs),
+}
+
+#[derive(Args)]
+pub struct GasBubbleArgs {
+    /// Column width (nodes).
+    #[arg(long, default_value_t = 24)]
+    pub nx: usize,
+    /// Column height (nodes).
+    #[arg(long, default_value_t = 48)]
+    pub nz: usize,
+    /// Initial bubble radius (nodes).
+    #[arg(long, default_value_t = 7.0)]
+    pub radius: f64,
+    /// Water–gas cross repulsion G_wg.
+    #[arg(long, default_value_t = 5.0)]
+    pub g_wg: f64,
+    /// BGK relaxation time of both components.
+    #[arg(long, default_value_t = 1.0)]
+    pub tau: f64,
+    /// Steps of each of the three phases.
+    #[arg(long, default_value_t = 4000)]
+    pub steps: usize,
 }
 
 /// Shan–Chen flags shared by the multiphase cases.
@@ -293,6 +318,15 @@ pub fn verify(case: FluidCase) -> anyhow::Result<Report> {
                 ..defaults
             })?
         }
+        FluidCase::GasBubble(a) => gas_bubble::run(&gas_bubble::GasBubbleInput {
+            nx: a.nx,
+            nz: a.nz,
+            radius: a.radius,
+            g_wg: a.g_wg,
+            tau: a.tau,
+            steps: a.steps,
+            ..Default::default()
+        })?,
         FluidCase::Poiseuille(a) => {
             let tau = tau(a.tau)?;
             let collision = match a.collision.as_str() {
