@@ -34,6 +34,7 @@
 
 use rayon::prelude::*;
 
+use crate::collision::{Collision, Rates};
 use crate::equilibrium::feq_i;
 use crate::error::LbmError;
 use crate::forcing::guo;
@@ -50,8 +51,9 @@ pub const GAS: usize = 1;
 /// Parameters of the two-component fluid (lattice units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BinaryParams {
-    /// Relaxation time of both components (BGK), > 0.5.
-    pub tau: f64,
+    /// Collision of both components: BGK, or TRT (the even part relaxing at τ, which
+    /// sets the viscosity, the odd part at the rate the magic Λ gives), as the scenarios'.
+    pub collision: Collision,
     /// Water's pseudopotential.
     pub water: Potential,
     /// Water's self-interaction G_ww (< 0).
@@ -69,10 +71,11 @@ pub struct BinaryParams {
 }
 
 impl BinaryParams {
-    /// The paper's water (ψ = 1 − e^(−ρ), G_ww = −5.2) with cross repulsion `g_wg`, at τ.
+    /// The paper's water (ψ = 1 − e^(−ρ), G_ww = −5.2) with cross repulsion `g_wg`, BGK
+    /// at τ.
     pub fn paper_water(tau: f64, g_wg: f64) -> Self {
         Self {
-            tau,
+            collision: Collision::Bgk { tau },
             water: Potential::Exponential {
                 psi0: 1.0,
                 rho0: 1.0,
@@ -87,9 +90,7 @@ impl BinaryParams {
 
     /// Checks every parameter, naming the first one out of range.
     pub fn validate(&self) -> Result<(), LbmError> {
-        if !(self.tau.is_finite() && self.tau > 0.5) {
-            return Err(LbmError::invalid("tau", self.tau, "> 0.5"));
-        }
+        self.collision.validate()?;
         if !(self.g_ww.is_finite() && self.g_ww < 0.0) {
             return Err(LbmError::invalid("g_ww", self.g_ww, "< 0"));
         }
@@ -427,8 +428,7 @@ impl<L: Lattice> BinaryFluid<L> {
         let g = self.grid;
         let n = g.n();
         let p = self.params;
-        let omega = 1.0 / p.tau;
-        let keep = 1.0 - 0.5 * omega;
+        let rates = p.collision.rates();
         let dst = [
             SyncPtr(self.tmp[WATER].as_mut_ptr()),
             SyncPtr(self.tmp[GAS].as_mut_ptr()),
@@ -441,7 +441,7 @@ impl<L: Lattice> BinaryFluid<L> {
             for y in 0..g.ny {
                 let (src, nbr) = this.row_tables(y, z);
                 let first = g.idx(0, y, z);
-                row.collide::<L>(this, first, &src, &nbr, omega, keep);
+                row.collide::<L>(this, first, &src, &nbr, rates);
                 if this.row_solid[first / nx] {
                     row.clear_solids(&this.solid[first..first + nx]);
                 }
@@ -597,8 +597,7 @@ impl RowScratch {
         first: usize,
         src: &[usize; Q_MAX],
         nbr: &[usize; Q_MAX],
-        omega: f64,
-        keep: f64,
+        rates: Rates,
     ) {
         let nx = self.nx;
         let p = &fl.params;
@@ -658,15 +657,32 @@ impl RowScratch {
         }
         let [u0, u1, u2] = &self.u;
         let (u0, u1, u2) = (&u0[..nx], &u1[..nx], &u2[..nx]);
+        // Two-relaxation-time form over each pair (i, ī) (BGK: ω⁺ = ω⁻), as
+        // `crate::collision`: f_i' = f_i − ω⁺ (f⁺ − f^eq+) − ω⁻ (f⁻ − f^eq−) + (1 − ω⁺/2) S⁺
+        // + (1 − ω⁻/2) S⁻, with Guo's even and odd source parts.
+        let (wp, wm) = (rates.omega_plus, rates.omega_minus);
+        let (kp, km) = (1.0 - 0.5 * wp, 1.0 - 0.5 * wm);
         for i in 0..L::Q {
+            let j = L::OPP[i];
+            if j < i {
+                continue;
+            }
             let w = L::W[i];
             let e = L::EF[i];
             for s in 0..2 {
                 let rho = if s == WATER { rw } else { rg };
                 let [f0, f1, f2] = &self.sum[s];
                 let (f0, f1, f2) = (&f0[..nx], &f1[..nx], &f2[..nx]);
-                let pull = &self.pull[s][i * nx..(i + 1) * nx];
-                let out = &mut self.out[s][i * nx..(i + 1) * nx];
+                let pull = &self.pull[s];
+                let (pi, pj) = (&pull[i * nx..(i + 1) * nx], &pull[j * nx..(j + 1) * nx]);
+                let out = &mut self.out[s];
+                let (lo, hi) = out.split_at_mut(j * nx);
+                // The rest direction (i = ī) has no odd part and one output run.
+                let (out_i, out_j): (&mut [f64], &mut [f64]) = if i == j {
+                    (&mut hi[..nx], &mut [])
+                } else {
+                    (&mut lo[i * nx..(i + 1) * nx], &mut hi[..nx])
+                };
                 for x in 0..nx {
                     let u = [u0[x], u1[x], u2[x]];
                     let force = [f0[x], f1[x], f2[x]];
@@ -674,9 +690,19 @@ impl RowScratch {
                     let uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
                     let ef = e[0] * force[0] + e[1] * force[1] + e[2] * force[2];
                     let uf = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
-                    let feq = w * rho[x] * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * uu);
-                    let source = guo::source_even(w, eu, ef, uf) + guo::source_odd(w, ef);
-                    out[x] = pull[x] - omega * (pull[x] - feq) + keep * source;
+                    let feq_even = w * rho[x] * (1.0 + 4.5 * eu * eu - 1.5 * uu);
+                    let feq_odd = w * rho[x] * 3.0 * eu;
+                    let s_even = guo::source_even(w, eu, ef, uf);
+                    let s_odd = guo::source_odd(w, ef);
+                    let (a, b) = (pi[x], pj[x]);
+                    let even = wp * (0.5 * (a + b) - feq_even) - kp * s_even;
+                    let odd = wm * (0.5 * (a - b) - feq_odd) - km * s_odd;
+                    if i == j {
+                        out_i[x] = a - even;
+                    } else {
+                        out_i[x] = a - even - odd;
+                        out_j[x] = b - even + odd;
+                    }
                 }
             }
         }

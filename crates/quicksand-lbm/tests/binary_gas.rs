@@ -15,10 +15,11 @@
 //! R = 8 dissolve entirely into a 32³ box within 1800 steps).
 
 use quicksand_lbm::binary::{BinaryFluid, BinaryParams, GAS, WATER};
+use quicksand_lbm::collision::MAGIC_DEFAULT;
 use quicksand_lbm::multiphase::coexistence::mechanical_stability;
 use quicksand_lbm::verify::gas_bubble::{self, GasBubbleInput};
 use quicksand_lbm::verify::laplace::fit_line;
-use quicksand_lbm::{Grid, D3Q19};
+use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q19};
 
 const G_WG: f64 = 5.0;
 
@@ -43,6 +44,70 @@ fn bubble(fl: &mut BinaryFluid<D3Q19>, c: [f64; 3], r0: f64, rho_gas: f64) {
 fn radius(fl: &BinaryFluid<D3Q19>, centre: usize, far: usize) -> f64 {
     let v = gas_bubble::equimolar_volume(fl, centre, far);
     (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
+}
+
+/// Without gas (ρ_g = 0, G_wg = 0) the model is the single-component Shan–Chen fluid:
+/// the same populations as `Fluid` (exp ψ, G = −5.2, Guo, BGK or TRT, with gravity) to
+/// round-off after 100 steps of a perturbed liquid — an independent implementation
+/// (row kernel, its own force and TRT pairing) against the coupled runs' solver.
+#[test]
+fn without_gas_it_is_the_single_component_fluid() {
+    let grid = Grid::new(12, 10, 8);
+    let accel = [0.0, 0.0, -1e-5];
+    let rho0 = |x: usize, y: usize, z: usize| {
+        let (x, y, z) = (x as f64, y as f64, z as f64);
+        2.0 + 0.05
+            * (std::f64::consts::TAU * x / 12.0).sin()
+            * (std::f64::consts::TAU * y / 10.0).cos()
+            + 0.02 * (std::f64::consts::TAU * z / 8.0).sin()
+    };
+    for collision in [
+        Collision::Bgk { tau: 1.0 },
+        Collision::Trt {
+            tau: 0.79,
+            magic: MAGIC_DEFAULT,
+        },
+    ] {
+        let mut single = Fluid::<D3Q19, f64>::new(
+            grid,
+            FluidParams {
+                collision,
+                forcing: Forcing::Guo,
+                shan_chen: Some(ShanChen::exponential(-5.2, 1.0)),
+                accel,
+                top_density: None,
+            },
+        )
+        .unwrap();
+        single.init_with(|x, y, z| (rho0(x, y, z), [0.0; 3]));
+        let p = BinaryParams {
+            collision,
+            accel,
+            ..BinaryParams::paper_water(1.0, 0.0)
+        };
+        let mut binary = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
+        binary.init_with(|x, y, z| (rho0(x, y, z), 0.0, [0.0; 3]));
+        for _ in 0..100 {
+            single.step();
+            binary.step();
+        }
+        let mut worst = 0.0f64;
+        for id in 0..grid.n() {
+            for i in 0..19 {
+                let (a, b) = (single.population(i, id), binary.population(WATER, i, id));
+                worst = worst.max((a - b).abs() / a.abs());
+            }
+        }
+        // The two sum the force and the moments in different orders: round-off. Measured
+        // 7.5e-16 (BGK) and 1.2e-15 (TRT); with ω⁻ replaced by ω⁺ in the binary kernel the
+        // TRT case differs by 1.3e-5.
+        eprintln!("{collision:?}: worst relative difference {worst:e}");
+        assert!(
+            worst < 1e-12,
+            "{collision:?}: worst relative difference {worst:e}"
+        );
+        assert_eq!(binary.total_mass(GAS), 0.0);
+    }
 }
 
 #[test]
@@ -252,7 +317,23 @@ fn bad_parameters_name_their_key() {
         other => panic!("expected an Invalid error, got {:?}", other.map(|_| ())),
     };
     let ok = BinaryParams::paper_water(1.0, G_WG);
-    assert_eq!(key(BinaryParams { tau: 0.5, ..ok }), "tau");
+    assert_eq!(
+        key(BinaryParams {
+            collision: Collision::Bgk { tau: 0.5 },
+            ..ok
+        }),
+        "tau"
+    );
+    assert_eq!(
+        key(BinaryParams {
+            collision: Collision::Trt {
+                tau: 0.8,
+                magic: 0.0
+            },
+            ..ok
+        }),
+        "magic"
+    );
     assert_eq!(key(BinaryParams { g_wg: -1.0, ..ok }), "g_wg");
     assert_eq!(key(BinaryParams { g_ww: 0.0, ..ok }), "g_ww");
     assert_eq!(
