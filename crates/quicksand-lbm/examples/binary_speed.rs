@@ -1,3 +1,6 @@
+//! Speed of the two-component step (`quicksand_lbm::binary`), D3Q19, a periodic n³ box
+//! of a perturbed liquid with a little gas: `binary_speed N STEPS` prints MLUPS. Compare
+//! with `quicksand bench lbm --lattice d3q19 --shan-chen --n N` in the same minutes.
 use quicksand_lbm::binary::{BinaryFluid, BinaryParams};
 use quicksand_lbm::{Grid, D3Q19};
 fn main() {

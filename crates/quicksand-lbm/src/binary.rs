@@ -1,7 +1,7 @@
 //! Water with a non-condensable gas: a two-component Shan–Chen fluid (multiphase
-//! multicomponent), step 1–2 of `docs/gas_component_plan.md`. Fluid-only: periodic in x
-//! and y, optionally a bounce-back wall at z = 0 and a constant-pressure face at the top;
-//! no grains yet.
+//! multicomponent), steps 1–2 of `docs/gas_component_plan.md`. Fluid-only: periodic, with
+//! static solid nodes (halfway bounce-back), optionally a floor at z = 0 and a
+//! constant-pressure face at the top; no moving grains yet.
 //!
 //! Components σ ∈ {water, gas} (Shan & Doolen 1995, J. Stat. Phys. 81, 379; Martys &
 //! Chen 1996, Phys. Rev. E 53, 743; for unsaturated soils Galindo-Torres et al. 2013, the
@@ -12,7 +12,8 @@
 //! - a cross repulsion G_wg > 0:
 //!   F_w(x) = −ψ_w(x) Σ_i w_i [G_ww ψ_w(x + e_i) + G_wg ρ_g(x + e_i)] e_i,
 //!   F_g(x) = −G_wg ρ_g(x) Σ_i w_i ψ_w(x + e_i) e_i, each plus ρ_σ a (gravity);
-//! - both relax with one τ (BGK) towards equilibria at the common velocity
+//! - both relax with one collision (BGK, or TRT as the scenarios) towards equilibria at
+//!   the common velocity
 //!   u = (Σ_σ Σ_i f_σi e_i + ½ Σ_σ F_σ)/Σ_σ ρ_σ, each component with its own force through
 //!   Guo's source (the multicomponent form of Porter, Coon, Kang, Moore & Carey 2012,
 //!   Phys. Rev. E 86, 036701). With one τ the sum over components is the single-fluid Guo
@@ -30,7 +31,8 @@
 //! Storage: two structure-of-arrays population sets `f[σ][i n + node]` in f64 (the
 //! coupled runs' `Fluid` is generic over f32/f64; this model is f64 until it is coupled).
 //! A step: density pass (ρ_σ of every node from the pulled populations, ψ_w stored once),
-//! then one fused pull–force–collide pass per node, then the top face.
+//! then one fused pull–force–collide pass row by row (every quantity a run over x, so the
+//! loops vectorise), then the top face.
 
 use rayon::prelude::*;
 
@@ -63,10 +65,10 @@ pub struct BinaryParams {
     /// Body acceleration (force density ρ_σ a on each component).
     pub accel: [f64; 3],
     /// Water density of the constant-pressure face z = nz − 1, if any (the gas there has
-    /// a zero normal gradient: none enters or leaves by diffusion).
+    /// a zero normal gradient, and no gas crosses the face: see `top_face`).
     pub top_water_density: Option<f64>,
-    /// A halfway bounce-back wall at z = 0 (needed with a top face; the wall's ψ is its
-    /// fluid neighbour's, so it adds no force of its own: neutral wetting).
+    /// A floor of solid nodes at z = 0 (needed with a top face; neutral wetting as every
+    /// solid: [`BinaryFluid::set_solid`]).
     pub bottom_wall: bool,
 }
 
