@@ -43,6 +43,7 @@ use crate::forcing::guo;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, CS2, Q_MAX};
 use crate::multiphase::eos::Potential;
+use crate::real::Real;
 use crate::stream_collide::SyncPtr;
 
 /// Index of the water component.
@@ -132,12 +133,13 @@ impl BinaryParams {
 }
 
 /// The two-component fluid: state, parameters and scratch.
-pub struct BinaryFluid<L: Lattice> {
+pub struct BinaryFluid<L: Lattice, T: Real = f64> {
     grid: Grid,
     params: BinaryParams,
-    /// Post-collision populations of each component, `f[σ][i n + node]`.
-    f: [Vec<f64>; 2],
-    tmp: [Vec<f64>; 2],
+    /// Post-collision populations of each component, `f[σ][i n + node]`, stored as `T`
+    /// (the arithmetic is f64 throughout, as in `Fluid`).
+    f: [Vec<T>; 2],
+    tmp: [Vec<T>; 2],
     /// ψ_w of every node (density pass).
     psi_w: Vec<f64>,
     /// ρ_σ of every node (density pass; the gas's ψ).
@@ -154,7 +156,7 @@ pub struct BinaryFluid<L: Lattice> {
     _l: std::marker::PhantomData<L>,
 }
 
-impl<L: Lattice> BinaryFluid<L> {
+impl<L: Lattice, T: Real> BinaryFluid<L, T> {
     /// A box at rest, water density 1 and no gas, until [`BinaryFluid::init_with`].
     pub fn new(grid: Grid, params: BinaryParams) -> Result<Self, LbmError> {
         params.validate()?;
@@ -169,7 +171,7 @@ impl<L: Lattice> BinaryFluid<L> {
             }
         }
         let n = grid.n();
-        let pops = || vec![0.0; L::Q * n];
+        let pops = || vec![T::from_f64(0.0); L::Q * n];
         let mut fl = Self {
             grid,
             params,
@@ -234,7 +236,7 @@ impl<L: Lattice> BinaryFluid<L> {
         self.solid_ids.insert(at, id);
         for f in &mut self.f {
             for i in 0..L::Q {
-                f[i * n + id] = 0.0;
+                f[i * n + id] = T::from_f64(0.0);
             }
         }
     }
@@ -257,8 +259,8 @@ impl<L: Lattice> BinaryFluid<L> {
                 init(x, y, z)
             };
             for i in 0..L::Q {
-                self.f[WATER][i * n + id] = feq_i::<L>(i, rw, u);
-                self.f[GAS][i * n + id] = feq_i::<L>(i, rg, u);
+                self.f[WATER][i * n + id] = T::from_f64(feq_i::<L>(i, rw, u));
+                self.f[GAS][i * n + id] = T::from_f64(feq_i::<L>(i, rg, u));
             }
         }
         self.density_pass();
@@ -267,7 +269,7 @@ impl<L: Lattice> BinaryFluid<L> {
 
     /// Post-collision population i of component σ at node `id`.
     pub fn population(&self, sigma: usize, i: usize, id: usize) -> f64 {
-        self.f[sigma][i * self.grid.n() + id]
+        self.f[sigma][i * self.grid.n() + id].to_f64()
     }
 
     /// ρ_σ of every node as of the last density pass (the start of the last step; after
@@ -295,7 +297,7 @@ impl<L: Lattice> BinaryFluid<L> {
     /// Total mass of component σ (post-collision populations, which stream without loss;
     /// solid nodes hold none).
     pub fn total_mass(&self, sigma: usize) -> f64 {
-        self.f[sigma].iter().sum()
+        self.f[sigma].iter().map(|v| v.to_f64()).sum()
     }
 
     /// Total momentum Σ_σ Σ_i f_σi e_i (post-collision).
@@ -304,7 +306,7 @@ impl<L: Lattice> BinaryFluid<L> {
         let mut m = [0.0; 3];
         for f in &self.f {
             for i in 0..L::Q {
-                let s: f64 = f[i * n..(i + 1) * n].iter().sum();
+                let s: f64 = f[i * n..(i + 1) * n].iter().map(|v| v.to_f64()).sum();
                 for (c, mc) in m.iter_mut().enumerate() {
                     *mc += L::EF[i][c] * s;
                 }
@@ -354,7 +356,7 @@ impl<L: Lattice> BinaryFluid<L> {
             let own = L::OPP[i] * n + first;
             for (x, o) in out.iter_mut().enumerate() {
                 if self.solid[src + Grid::wrap(x, -ex, nx)] {
-                    *o = f[own + x];
+                    *o = f[own + x].to_f64();
                 }
             }
         }
@@ -443,24 +445,22 @@ impl<L: Lattice> BinaryFluid<L> {
             for y in 0..g.ny {
                 let (src, nbr) = this.row_tables(y, z);
                 let first = g.idx(0, y, z);
-                row.collide::<L>(this, first, &src, &nbr, rates);
+                row.collide::<L, T>(this, first, &src, &nbr, rates);
                 if this.row_solid[first / nx] {
                     row.clear_solids(&this.solid[first..first + nx]);
                 }
                 for (s, buf) in row.out.iter().enumerate() {
                     for i in 0..L::Q {
                         let run = &buf[i * nx..(i + 1) * nx];
-                        assert!(i * n + first + nx <= L::Q * n);
+                        let at = i * n + first;
+                        assert!(at + nx <= L::Q * n);
                         // SAFETY: in bounds (checked); slots (i, first..first + nx) of the
                         // scratch are written by this row's task alone, and nothing reads
-                        // the scratch during the pass.
-                        unsafe {
-                            std::ptr::copy_nonoverlapping(
-                                run.as_ptr(),
-                                dst[s].0.add(i * n + first),
-                                nx,
-                            )
-                        };
+                        // the scratch during the pass, so this is the only reference.
+                        let slots = unsafe { std::slice::from_raw_parts_mut(dst[s].0.add(at), nx) };
+                        for (d, &v) in slots.iter_mut().zip(run) {
+                            *d = T::from_f64(v);
+                        }
                     }
                 }
                 for x in 0..nx {
@@ -493,7 +493,7 @@ impl<L: Lattice> BinaryFluid<L> {
                 let mut j = [0.0; 3];
                 for (s, f) in self.f.iter().enumerate() {
                     for i in 0..L::Q {
-                        let v = f[i * n + nb];
+                        let v = f[i * n + nb].to_f64();
                         rho[s] += v;
                         for (c, jc) in j.iter_mut().enumerate() {
                             *jc += L::EF[i][c] * v;
@@ -505,18 +505,18 @@ impl<L: Lattice> BinaryFluid<L> {
                 let u_b = [u[0], u[1], 0.0];
                 let rho_b = [rho_top, rho[GAS]];
                 for (s, f) in self.f.iter_mut().enumerate() {
-                    let held: f64 = (0..L::Q).map(|i| f[i * n + top]).sum();
+                    let held: f64 = (0..L::Q).map(|i| f[i * n + top].to_f64()).sum();
                     let mut sum = 0.0;
                     for i in 0..L::Q {
-                        let neq = f[i * n + nb] - feq_i::<L>(i, rho[s], u);
+                        let neq = f[i * n + nb].to_f64() - feq_i::<L>(i, rho[s], u);
                         let v = feq_i::<L>(i, rho_b[s], u_b) + neq;
-                        f[i * n + top] = v;
+                        f[i * n + top] = T::from_f64(v);
                         sum += v;
                     }
                     if s == GAS && sum > 0.0 && held >= 0.0 {
                         let scale = held / sum;
                         for i in 0..L::Q {
-                            f[i * n + top] *= scale;
+                            f[i * n + top] = T::from_f64(f[i * n + top].to_f64() * scale);
                         }
                     }
                 }
@@ -525,19 +525,25 @@ impl<L: Lattice> BinaryFluid<L> {
     }
 }
 
-/// `out[x] = s[(x + dx) mod nx]` for a row `s` of nx values and |dx| ≤ 1.
+/// `out[x] = s[(x + dx) mod nx]` as f64, for a row `s` of nx values and |dx| ≤ 1.
 #[inline(always)]
-fn shifted(s: &[f64], dx: i32, out: &mut [f64]) {
+fn shifted<T: Real>(s: &[T], dx: i32, out: &mut [f64]) {
     let nx = out.len();
+    let s = &s[..nx];
+    let copy = |dst: &mut [f64], src: &[T]| {
+        for (d, v) in dst.iter_mut().zip(src) {
+            *d = v.to_f64();
+        }
+    };
     match dx {
-        0 => out.copy_from_slice(s),
+        0 => copy(out, s),
         -1 => {
-            out[0] = s[nx - 1];
-            out[1..].copy_from_slice(&s[..nx - 1]);
+            out[0] = s[nx - 1].to_f64();
+            copy(&mut out[1..], &s[..nx - 1]);
         }
         _ => {
-            out[..nx - 1].copy_from_slice(&s[1..]);
-            out[nx - 1] = s[0];
+            copy(&mut out[..nx - 1], &s[1..]);
+            out[nx - 1] = s[0].to_f64();
         }
     }
 }
@@ -593,9 +599,9 @@ impl RowScratch {
     /// Pull, forces, common velocity and BGK–Guo collision of the row starting at node
     /// `first`, into `self.out` and `self.u`.
     #[allow(clippy::too_many_arguments)]
-    fn collide<L: Lattice>(
+    fn collide<L: Lattice, T: Real>(
         &mut self,
-        fl: &BinaryFluid<L>,
+        fl: &BinaryFluid<L, T>,
         first: usize,
         src: &[usize; Q_MAX],
         nbr: &[usize; Q_MAX],

@@ -110,6 +110,48 @@ fn without_gas_it_is_the_single_component_fluid() {
     }
 }
 
+/// f32 storage (f64 arithmetic, as `Fluid`'s option): a gas bubble in a periodic box
+/// follows the f64 run. Measured after 400 steps: densities within 4.8e-8 of the maximum
+/// density, the f32 run's gas mass drift −3.2e-8 (f64: ~1e-14).
+#[test]
+fn f32_storage_follows_f64() {
+    let grid = Grid::new(16, 16, 16);
+    let p = BinaryParams::paper_water(1.0, G_WG);
+    let mut a = BinaryFluid::<D3Q19, f64>::new(grid, p).unwrap();
+    let mut b = BinaryFluid::<D3Q19, f32>::new(grid, p).unwrap();
+    let init = |x: usize, y: usize, z: usize| {
+        let d =
+            ((x as f64 - 7.5).powi(2) + (y as f64 - 7.5).powi(2) + (z as f64 - 7.5).powi(2)).sqrt();
+        let out = 0.5 * (1.0 + ((d - 4.5) / 1.5).tanh());
+        (0.13 + (2.09 - 0.13) * out, 0.15 * (1.0 - out), [0.0; 3])
+    };
+    a.init_with(init);
+    b.init_with(init);
+    let m0 = b.total_mass(GAS);
+    for _ in 0..400 {
+        a.step();
+        b.step();
+    }
+    a.refresh();
+    b.refresh();
+    let mut worst = 0.0f64;
+    for s in [WATER, GAS] {
+        let scale = a.density(s).iter().cloned().fold(0.0, f64::max);
+        for (x, y) in a.density(s).iter().zip(b.density(s)) {
+            worst = worst.max((x - y).abs() / scale);
+        }
+    }
+    let drift = b.total_mass(GAS) / m0 - 1.0;
+    eprintln!(
+        "f32 vs f64: worst density difference {worst:e} of the maximum; f32 gas drift {drift:e}"
+    );
+    // f32 keeps 2⁻²⁴ ≈ 6e-8 per stored value, and the stored rounding does not
+    // accumulate coherently; 1e-6 leaves a 20× margin over the measured 4.8e-8 and fails
+    // any conversion that loses more than f32's precision.
+    assert!(worst < 1e-6, "worst {worst:e}");
+    assert!(drift.abs() < 1e-6, "f32 gas drift {drift:e}");
+}
+
 #[test]
 fn masses_and_momentum_are_conserved() {
     let grid = Grid::new(12, 12, 12);
