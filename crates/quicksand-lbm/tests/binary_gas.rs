@@ -237,6 +237,48 @@ fn solids_conserve_both_components() {
         .all(|u| u.iter().all(|c| c.is_finite())));
 }
 
+/// A flat water–gas interface (a slab of gas across a periodic 4 × 4 × 64 box): the two
+/// bulk phases are in mechanical equilibrium under the model's pressure
+/// p = c_s²(ρ_w + ρ_g) + (c_s² G_ww/2) ψ_w² + c_s² G_wg ψ_w ρ_g (the probes' pore
+/// pressure once coupled), and the gas dissolves in the liquid as Henry's law.
+///
+/// Measured (6000 steps): p_l 0.062878, p_g 0.062879; the dissolved gas ratio
+/// ρ_g,l/ρ_g,g = 4.36·10⁻³ against the mean field's exp(−G_wg (ψ_w,l − ψ_w,g)) = 1.22·10⁻²
+/// (the discrete interface excludes the gas more: 0.88 / 0.68 / 0.36 of the mean field at
+/// G_wg = 3 / 4 / 5; at ρ_g 0.056 the ratio is 8.5·10⁻³). Air's Ostwald coefficient in
+/// water is ~0.02: the model's gas is of the same order of solubility.
+#[test]
+fn flat_interface_balances_pressure_and_dissolves_gas_per_henry() {
+    let grid = Grid::new(4, 4, 64);
+    let mut fl = BinaryFluid::<D3Q19>::new(grid, BinaryParams::paper_water(1.0, G_WG)).unwrap();
+    fl.init_with(|_, _, z| {
+        let out = 0.5 * (1.0 + (((z as f64 - 31.5).abs() - 16.0) / 1.5).tanh());
+        (0.13 + (2.09 - 0.13) * out, 0.15 * (1.0 - out), [0.0; 3])
+    });
+    for _ in 0..6000 {
+        fl.step();
+    }
+    fl.refresh();
+    let (gas, liquid) = (grid.idx(0, 0, 32), grid.idx(0, 0, 0));
+    let (pl, pg) = (fl.pressure_at(liquid), fl.pressure_at(gas));
+    // Mechanical equilibrium of the bulk phases: measured 1.8e-5 relative; 1e-4 allows
+    // the residual of the slow (diffusive) approach at 6000 steps, while the pressure
+    // without its cross term c_s² G_wg ψ_w ρ_g (1.0e-3 in the liquid, 4.4e-3 in the gas)
+    // would differ by 5 % between the phases.
+    assert!((pl - pg).abs() < 1e-4 * pl, "p_l {pl} vs p_g {pg}");
+    let psi = |r: f64| 1.0 - (-r).exp();
+    let (rw, rg) = (fl.density(WATER), fl.density(GAS));
+    let ratio = rg[liquid] / rg[gas];
+    let mean_field = (-G_WG * (psi(rw[liquid]) - psi(rw[gas]))).exp();
+    eprintln!("p_l {pl} p_g {pg}; Henry ratio {ratio:e}, mean field {mean_field:e}");
+    // The gas stays mostly out of the liquid (the bubble is non-condensable): below 1 %
+    // of the gas phase's density, and not above the mean field's exclusion.
+    assert!(
+        ratio > 0.0 && ratio < 1e-2 && ratio < mean_field,
+        "ratio {ratio:e}"
+    );
+}
+
 #[test]
 fn gas_bubbles_follow_laplace() {
     let n = 32;
