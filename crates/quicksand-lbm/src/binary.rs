@@ -407,11 +407,20 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
                 }
             });
         // Neutral wetting: each solid node takes the mean ψ_w and ρ_g of its fluid
-        // neighbours (read from fluid nodes only, so the order does not matter).
+        // neighbours (read from fluid nodes only, so the order does not matter). With a
+        // floor, z is not periodic: neighbours across the z = 0 | nz − 1 seam do not
+        // count (the floor's value is its upper side's; counting the top layer made the
+        // floor water-wetting: a bubble on it stood at 2.1 × its base radius, test
+        // `a_bubble_on_the_floor_meets_it_at_90_degrees`).
+        let seam = self.params.bottom_wall;
         for &id in &self.solid_ids {
             let [x, y, z] = g.coords(id);
             let (mut sp, mut sg, mut k) = (0.0, 0.0, 0);
             for i in 1..L::Q {
+                let zn = z as i64 + L::E[i][2] as i64;
+                if seam && (zn < 0 || zn >= g.nz as i64) {
+                    continue;
+                }
                 let nb = g.neighbor(x, y, z, L::E[i]);
                 if !self.solid[nb] {
                     sp += psi[nb];

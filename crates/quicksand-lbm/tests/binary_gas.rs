@@ -279,6 +279,43 @@ fn flat_interface_balances_pressure_and_dissolves_gas_per_henry() {
     );
 }
 
+/// Neutral wetting with both components: a gas bubble placed as a hemisphere on the floor
+/// (32² × 24 column, top face at p0) settles as a hemisphere, height/base radius = 1 for
+/// a 90° contact angle (a spherical cap has h/a = tan(θ/2)). Measured 0.989 after 2000
+/// steps (θ = 89.4°; height 12.33, base radius 12.46 at z = 1). With the floor's
+/// neutral value averaged across the periodic z seam (the top layer's liquid counted) it
+/// is 2.10 here (1.73 without the top face): a water-wetting floor. Tolerance 0.1 in h/a, ±6°, as the
+/// single-component case's half node (`neutral_wetting.rs`).
+#[test]
+fn a_bubble_on_the_floor_meets_it_at_90_degrees() {
+    let grid = Grid::new(32, 32, 24);
+    let mut p = BinaryParams::paper_water(1.0, G_WG);
+    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
+    p.bottom_wall = true;
+    p.top_water_density = Some(co.rho_liquid);
+    let mut fl = BinaryFluid::<D3Q19>::new(grid, p).unwrap();
+    bubble(&mut fl, [15.5, 15.5, 0.5], 9.0, 0.15);
+    for _ in 0..2000 {
+        fl.step();
+    }
+    fl.refresh();
+    let rho = fl.density(WATER);
+    let mid = 0.5 * (rho[grid.idx(0, 0, 12)] + rho[grid.idx(15, 15, 1)]);
+    // Where a run of densities crosses `mid`, by linear interpolation, from `start`.
+    let cross = |v: &[f64], start: f64| {
+        (1..v.len())
+            .find(|&k| (v[k - 1] - mid) * (v[k] - mid) <= 0.0)
+            .map(|k| start + (k - 1) as f64 + (mid - v[k - 1]) / (v[k] - v[k - 1]))
+            .unwrap()
+    };
+    let column: Vec<f64> = (1..grid.nz).map(|z| rho[grid.idx(15, 15, z)]).collect();
+    let row: Vec<f64> = (16..grid.nx).map(|x| rho[grid.idx(x, 15, 1)]).collect();
+    // The wall lies halfway between z = 0 and 1; the bubble's axis between x = 15 and 16.
+    let (h, a) = (cross(&column, 1.0) - 0.5, cross(&row, 16.0) - 15.5);
+    eprintln!("height {h}, base radius {a}, ratio {}", h / a);
+    assert!(a > 5.0 && (h / a - 1.0).abs() < 0.1, "h {h} a {a}");
+}
+
 #[test]
 fn gas_bubbles_follow_laplace() {
     let n = 32;
