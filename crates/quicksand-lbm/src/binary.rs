@@ -365,12 +365,11 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
     /// ρ_σ and ψ_w of every fluid node from the populations it pulls.
     fn density_pass(&mut self) {
         let g = self.grid;
-        let n = g.n();
         let nxy = g.nx * g.ny;
+        // The fields are overwritten row by row; their buffers are reused.
+        let [mut rho_w, mut rho_g] = std::mem::take(&mut self.rho);
+        let mut psi = std::mem::take(&mut self.psi_w);
         let this = &*self;
-        let mut rho_w = vec![0.0; n];
-        let mut rho_g = vec![0.0; n];
-        let mut psi = vec![0.0; n];
         rho_w
             .par_chunks_mut(nxy)
             .zip(rho_g.par_chunks_mut(nxy))
