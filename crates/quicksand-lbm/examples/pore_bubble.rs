@@ -5,6 +5,7 @@
 //! STEPS at the coexistence pressure, then STEPS_AFTER with the top density 0.035 higher.
 use quicksand_lbm::binary::{BinaryFluid, BinaryParams, GAS, WATER};
 use quicksand_lbm::multiphase::coexistence::mechanical_stability;
+use quicksand_lbm::verify::gas_bubble::place_bubble;
 use quicksand_lbm::{Grid, D3Q19};
 
 fn main() {
@@ -36,22 +37,11 @@ fn main() {
             }
         }
     }
-    let c = [6.0, 6.0, 13.0];
-    let r0 = if with_bubble { 5.0 } else { 0.0 };
-    fl.init_with(|x, y, z| {
-        let d = ((x as f64 - c[0]).powi(2) + (y as f64 - c[1]).powi(2) + (z as f64 - c[2]).powi(2))
-            .sqrt();
-        let out = if with_bubble {
-            0.5 * (1.0 + ((d - r0) / 1.5).tanh())
-        } else {
-            1.0
-        };
-        (
-            co.rho_vapor + (co.rho_liquid - co.rho_vapor) * out,
-            0.15 * (1.0 - out),
-            [0.0; 3],
-        )
-    });
+    if with_bubble {
+        place_bubble(&mut fl, [6.0, 6.0, 13.0], 5.0, 0.15).unwrap();
+    } else {
+        fl.init_with(|_, _, _| (co.rho_liquid, 0.0, [0.0; 3]));
+    }
     let centre = grid.idx(6, 6, 13);
     let report = |fl: &mut BinaryFluid<D3Q19>, k: usize| {
         fl.refresh();

@@ -23,27 +23,27 @@ use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q1
 
 const G_WG: f64 = 5.0;
 
-/// A bubble of radius `r0` centred at `c`: water at its vapour density inside, liquid
-/// outside (tanh profile 1.5 nodes wide), gas at `rho_gas` inside and none outside.
+/// A bubble of radius `r0` centred at `c` ([`gas_bubble::place_bubble`]).
 fn bubble(fl: &mut BinaryFluid<D3Q19>, c: [f64; 3], r0: f64, rho_gas: f64) {
-    let p = *fl.params();
-    let co = mechanical_stability(&p.water, p.g_ww).unwrap();
-    fl.init_with(|x, y, z| {
-        let d = ((x as f64 - c[0]).powi(2) + (y as f64 - c[1]).powi(2) + (z as f64 - c[2]).powi(2))
-            .sqrt();
-        let out = 0.5 * (1.0 + ((d - r0) / 1.5).tanh());
-        (
-            co.rho_vapor + (co.rho_liquid - co.rho_vapor) * out,
-            rho_gas * (1.0 - out),
-            [0.0; 3],
-        )
-    });
+    gas_bubble::place_bubble(fl, c, r0, rho_gas).unwrap();
 }
 
 /// Equivalent radius (3V/4π)^(1/3) of the bubble at `centre`, V its equimolar volume.
 fn radius(fl: &BinaryFluid<D3Q19>, centre: usize, far: usize) -> f64 {
-    let v = gas_bubble::equimolar_volume(fl, centre, far);
-    (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
+    gas_bubble::equivalent_radius(gas_bubble::equimolar_volume(fl, centre, far))
+}
+
+/// Steps `fl` and checks that each component's mass stays within `tol` (relative) of
+/// what it was.
+fn assert_masses_kept(fl: &mut BinaryFluid<D3Q19>, steps: usize, tol: f64) {
+    let m0 = [fl.total_mass(WATER), fl.total_mass(GAS)];
+    for _ in 0..steps {
+        fl.step();
+    }
+    for s in [WATER, GAS] {
+        let rel = fl.total_mass(s) / m0[s] - 1.0;
+        assert!(rel.abs() < tol, "component {s}: mass drift {rel:e}");
+    }
 }
 
 /// Without gas (ρ_g = 0, G_wg = 0) the model is the single-component Shan–Chen fluid:
@@ -157,17 +157,10 @@ fn masses_and_momentum_are_conserved() {
     let grid = Grid::new(12, 12, 12);
     let mut fl = BinaryFluid::<D3Q19>::new(grid, BinaryParams::paper_water(1.0, G_WG)).unwrap();
     bubble(&mut fl, [5.5, 6.0, 6.5], 3.5, 0.15);
-    let m0 = [fl.total_mass(WATER), fl.total_mass(GAS)];
-    for _ in 0..300 {
-        fl.step();
-    }
     // Streaming and collision conserve each component's populations' sum exactly in
     // arithmetic; 300 steps of sums over 3·10⁴ values in f64 drift by ~10⁻¹³ (measured
     // ~5·10⁻¹⁴ per 1000 steps at 32³): 10⁻¹¹ is round-off with a margin.
-    for s in [WATER, GAS] {
-        let rel = fl.total_mass(s) / m0[s] - 1.0;
-        assert!(rel.abs() < 1e-11, "component {s}: mass drift {rel:e}");
-    }
+    assert_masses_kept(&mut fl, 300, 1e-11);
     // The pair forces cancel in sum (x ↔ x + e_i), so the total momentum stays at zero
     // up to round-off against the ~10⁻² momenta of the spurious currents.
     let m = fl.total_momentum();
@@ -214,16 +207,9 @@ fn solids_conserve_both_components() {
     }
     // The bubble touches the sphere (centre distance 5.1 against radii 2.5 + 3.5).
     bubble(&mut fl, [6.0, 6.0, 6.0], 3.5, 0.15);
-    let m0 = [fl.total_mass(WATER), fl.total_mass(GAS)];
-    for _ in 0..300 {
-        fl.step();
-    }
     // As in the periodic case: round-off, 10⁻¹¹ relative (the floor's and the sphere's
     // bounce-back returns every population that meets them).
-    for s in [WATER, GAS] {
-        let rel = fl.total_mass(s) / m0[s] - 1.0;
-        assert!(rel.abs() < 1e-11, "component {s}: mass drift {rel:e}");
-    }
+    assert_masses_kept(&mut fl, 300, 1e-11);
     for &id in solids.iter().chain(&[grid.idx(5, 5, 0)]) {
         assert!(fl.is_solid(id));
         for i in 0..19 {

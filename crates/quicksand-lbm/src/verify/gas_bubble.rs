@@ -19,8 +19,9 @@
 use crate::binary::{BinaryFluid, BinaryParams, GAS, WATER};
 use crate::error::LbmError;
 use crate::grid::Grid;
-use crate::lattice::{CS2, D3Q19};
+use crate::lattice::{Lattice, CS2, D3Q19};
 use crate::multiphase::coexistence::mechanical_stability;
+use crate::real::Real;
 use quicksand_report::Report;
 
 /// Inputs of the case (lattice units; D3Q19, the paper's water).
@@ -131,17 +132,7 @@ impl Column {
             inp.nz as f64 / 2.0 - 1.5,
         ];
         let rho_gas = if gas { inp.rho_gas } else { 0.0 };
-        fl.init_with(|x, y, z| {
-            let d =
-                ((x as f64 - c[0]).powi(2) + (y as f64 - c[1]).powi(2) + (z as f64 - c[2]).powi(2))
-                    .sqrt();
-            let out = 0.5 * (1.0 + ((d - inp.radius) / 1.5).tanh());
-            (
-                co.rho_vapor + (co.rho_liquid - co.rho_vapor) * out,
-                rho_gas * (1.0 - out),
-                [0.0; 3],
-            )
-        });
+        place_bubble(&mut fl, c, inp.radius, rho_gas)?;
         let centre = grid.idx(inp.nx / 2, inp.nx / 2, inp.nz / 2 - 2);
         let far = grid.idx(inp.nx / 2, inp.nx / 2, inp.nz - 4);
         Ok(Self { fl, centre, far })
@@ -157,13 +148,43 @@ impl Column {
     fn state(&self) -> State {
         let volume = equimolar_volume(&self.fl, self.centre, self.far);
         State {
-            radius: (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt(),
+            radius: equivalent_radius(volume),
             volume,
             p_gas: CS2 * self.fl.density(GAS)[self.centre],
             p_out: self.fl.pressure_at(self.far),
             water_inside: self.fl.density(WATER)[self.centre],
         }
     }
+}
+
+/// Sets the fluid to a bubble of radius `r0` centred at `c` (node coordinates) at rest:
+/// the water at its mean-field vapour density inside and liquid density outside, across a
+/// tanh profile 1.5 nodes wide, the gas at `rho_gas` inside and none outside.
+pub fn place_bubble<L: Lattice, T: Real>(
+    fl: &mut BinaryFluid<L, T>,
+    c: [f64; 3],
+    r0: f64,
+    rho_gas: f64,
+) -> Result<(), LbmError> {
+    let p = *fl.params();
+    let co = mechanical_stability(&p.water, p.g_ww)
+        .map_err(|e| LbmError::Setup(format!("coexistence of the water: {e}")))?;
+    fl.init_with(|x, y, z| {
+        let d = ((x as f64 - c[0]).powi(2) + (y as f64 - c[1]).powi(2) + (z as f64 - c[2]).powi(2))
+            .sqrt();
+        let out = 0.5 * (1.0 + ((d - r0) / 1.5).tanh());
+        (
+            co.rho_vapor + (co.rho_liquid - co.rho_vapor) * out,
+            rho_gas * (1.0 - out),
+            [0.0; 3],
+        )
+    });
+    Ok(())
+}
+
+/// The radius of a sphere of volume `v`, (3v/4π)^(1/3).
+pub fn equivalent_radius(v: f64) -> f64 {
+    (3.0 * v / (4.0 * std::f64::consts::PI)).cbrt()
 }
 
 /// The equimolar (Gibbs) volume of the bubble centred at node `centre`: the water missing
