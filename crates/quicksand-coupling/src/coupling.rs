@@ -367,12 +367,12 @@ impl FluidGrainCoupling {
             v.sort_unstable();
             v
         };
-        let rho: Vec<f64> = changes
+        let rho: Vec<[f64; 2]> = changes
             .uncovered
             .iter()
             .map(|&(node, _)| {
                 refill::neighbour_density(fluid, node, &fresh)
-                    .unwrap_or(self.params.fallback_density)
+                    .unwrap_or([self.params.fallback_density, 0.0])
             })
             .collect();
         for (&(node, p), &r) in changes.uncovered.iter().zip(&rho) {
@@ -423,6 +423,9 @@ impl FluidGrainCoupling {
                     bodies: fluid.bodies(),
                     psi: fluid.psi(),
                     g: s.g,
+                    gas: s
+                        .gas
+                        .map(|gas| (fluid.gas_density().unwrap_or(&[]), gas.g_wg)),
                 };
                 link_pass::reduce(&link_pass::shan_chen::<L>(&inp, &lp), &mut self.links);
             });

@@ -83,6 +83,9 @@ pub(crate) struct ShanChenInput<'a> {
     pub psi: &'a [f64],
     /// Shan–Chen G.
     pub g: f64,
+    /// With gas: ρ_g of every node (solids their neutral value) and the cross repulsion
+    /// G_wg.
+    pub gas: Option<(&'a [f64], f64)>,
 }
 
 /// One plane's accumulators, in the order the grains are first met.
@@ -169,6 +172,8 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         let acc = acc_of(plane, &mut scratch.slot, p);
         // The link towards the solid: direction i = dir̄, the population f*_i(x) = f_out.
         let i = L::OPP[l.dir];
+        // The reference fluid is liquid water without gas: the gas's links take none.
+        let rho_ref = if l.gas { 0.0 } else { lp.rho_ref };
         let (dp, dr) = link_terms_at::<L>(
             l.wall_velocity,
             l.bounced,
@@ -177,7 +182,7 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
             l.f_out,
             i,
             lp.rule,
-            lp.rho_ref,
+            rho_ref,
         );
         let t = cross(l.lever, dp);
         for c in 0..3 {
@@ -239,7 +244,10 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
 /// wetting, in one pass over the links the prepare's staging recorded (it needs ψ, which
 /// that staging precedes), plane by plane in parallel. Each link gives
 /// G (ψ_x ψ_s − ψ_ref²) w_i e_i ([`shan_chen_solid::pair_excess`]): the pair force the
-/// fluid node receives, reversed, less the uniform reference fluid's part.
+/// fluid node receives, reversed, less the uniform reference fluid's part. With gas the
+/// cross pairs add G_wg (ψ_x ρ_g,s + ρ_g,x ψ_s) w_i e_i (the water at x against the
+/// solid's virtual gas, the gas at x against its virtual water: `quicksand_lbm::binary`'s
+/// forces, reversed); the reference liquid holds no gas.
 pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) -> Vec<PlaneAcc> {
     let g = inp.grid;
     let n = g.n();
@@ -263,7 +271,14 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
                     let px = inp.psi[g.idx(x, y, z)];
                     let ps = inp.psi[l.solid(n)];
                     let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
-                    let fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
+                    let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
+                    if let Some((rho_g, g_wg)) = inp.gas {
+                        let cross_pair = px * rho_g[l.solid(n)] + rho_g[g.idx(x, y, z)] * ps;
+                        let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
+                        for c in 0..3 {
+                            fl[c] += fc[c];
+                        }
+                    }
                     let t = cross(r, fl);
                     for c in 0..3 {
                         acc.sc_force[c] += fl[c];

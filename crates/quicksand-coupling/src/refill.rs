@@ -6,7 +6,9 @@
 //! the local phase, so a node next to a vapour bubble gets vapour density — and u_b the
 //! grain's surface velocity there; the momentum ρ̄ u_b it receives is taken from the grain
 //! (Aidun, Lu & Ding 1998, J. Fluid Mech. 373, 287). The mass changes are tracked by the
-//! coupling as fluid mass drift.
+//! coupling as fluid mass drift. With a gas component both are handled alike: a covered
+//! node's gas momentum goes to the grain too, a refilled node gets the gas at its
+//! neighbours' mean ρ_g (the local composition) as well; the ledger counts the water.
 
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::equilibrium::feq;
@@ -15,7 +17,7 @@ use quicksand_lbm::{Fluid, Lattice, Real};
 
 use crate::momentum_exchange::{cross, lever};
 
-/// Momentum and mass of the populations at `node`.
+/// Momentum (of both components, with gas) and water mass of the populations at `node`.
 pub fn node_momentum<L: Lattice, T: Real>(fluid: &Fluid<L, T>, node: usize) -> ([f64; 3], f64) {
     let mut p = [0.0; 3];
     let mut m = 0.0;
@@ -24,6 +26,14 @@ pub fn node_momentum<L: Lattice, T: Real>(fluid: &Fluid<L, T>, node: usize) -> (
         m += v;
         for c in 0..3 {
             p[c] += L::E[i][c] as f64 * v;
+        }
+    }
+    if fluid.has_gas() {
+        for i in 0..L::Q {
+            let v = fluid.gas_population(i, node);
+            for c in 0..3 {
+                p[c] += L::E[i][c] as f64 * v;
+            }
         }
     }
     (p, m)
@@ -46,33 +56,37 @@ pub fn cover<L: Lattice, T: Real>(
     (p, cross(r, p), m)
 }
 
-/// Mean density of the fluid neighbours of `node` that are not in `fresh` (sorted).
+/// Mean densities (water, gas; the gas 0 without one) of the fluid neighbours of `node`
+/// that are not in `fresh` (sorted).
 pub fn neighbour_density<L: Lattice, T: Real>(
     fluid: &Fluid<L, T>,
     node: usize,
     fresh: &[usize],
-) -> Option<f64> {
+) -> Option<[f64; 2]> {
     let g = fluid.grid();
     let [x, y, z] = g.coords(node);
-    let mut sum = 0.0;
+    let mut sum = [0.0; 2];
     let mut count = 0usize;
     for i in 1..L::Q {
         let nb = g.neighbor(x, y, z, L::E[i]);
         if fluid.owner()[nb] != FLUID || fresh.binary_search(&nb).is_ok() {
             continue;
         }
-        sum += (0..L::Q).map(|k| fluid.population(k, nb)).sum::<f64>();
+        sum[0] += (0..L::Q).map(|k| fluid.population(k, nb)).sum::<f64>();
+        if fluid.has_gas() {
+            sum[1] += (0..L::Q).map(|k| fluid.gas_population(k, nb)).sum::<f64>();
+        }
         count += 1;
     }
-    (count > 0).then(|| sum / count as f64)
+    (count > 0).then(|| sum.map(|s| s / count as f64))
 }
 
-/// Refills `node` with f^eq(ρ̄, u_b); returns the impulse and angular impulse the grain
-/// receives (minus what the node got) and the mass added.
+/// Refills `node` with f^eq(ρ̄, u_b) (`rho`: water, gas); returns the impulse and angular
+/// impulse the grain receives (minus what the node got) and the water mass added.
 pub fn refill<L: Lattice, T: Real>(
     fluid: &mut Fluid<L, T>,
     node: usize,
-    rho: f64,
+    rho: [f64; 2],
     body: &BodyMotion,
 ) -> ([f64; 3], [f64; 3], f64) {
     let g = fluid.grid();
@@ -81,9 +95,15 @@ pub fn refill<L: Lattice, T: Real>(
     let pos = [c[0] as f64, c[1] as f64, c[2] as f64];
     let ub = body.velocity_at(pos, dims);
     let mut fe = [0.0; Q_MAX];
-    feq::<L>(rho, ub, &mut fe);
+    feq::<L>(rho[0], ub, &mut fe);
     for i in 0..L::Q {
         fluid.set_population(i, node, fe[i]);
+    }
+    if fluid.has_gas() {
+        feq::<L>(rho[1], ub, &mut fe);
+        for i in 0..L::Q {
+            fluid.set_gas_population(i, node, fe[i]);
+        }
     }
     // Momentum actually stored (f32 storage rounds).
     let (p, m) = node_momentum(fluid, node);

@@ -4,10 +4,13 @@
 //! Shan–Chen fluid–solid force given back to the grain. Also with a vapour bubble at a
 //! neutral-wetting grain and the force measured against a reference liquid (as the
 //! scenarios run): the reference's part must cancel over the grain's surface — and that
-//! case gives the same bits with one thread and with three.
+//! case gives the same bits with one thread and with three. And with a gas bubble (the
+//! two-component fluid, `ShanChen::gas`): both components' links in the exchange, the
+//! cross pair forces on the solid, both components covered and refilled.
 
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame};
 use quicksand_dem::{Dem, DemParams, Domain, Particles};
+use quicksand_lbm::fluid::Gas;
 use quicksand_lbm::units::{Units, UnitsParams};
 use quicksand_lbm::{Collision, Fluid, FluidParams, Forcing, Grid, ShanChen, D3Q15};
 
@@ -18,6 +21,8 @@ enum Case {
     Wetting,
     /// Shan–Chen, neutral wetting, a bubble cut by the grain, reference density ρ_l.
     NeutralBubble,
+    /// The same with the bubble holding a non-condensable gas (ρ_g 0.15, G_wg 5).
+    GasBubble,
 }
 
 fn closed_box(case: Case) -> CoupledSystem<D3Q15, f64> {
@@ -62,39 +67,41 @@ fn closed_box(case: Case) -> CoupledSystem<D3Q15, f64> {
         },
     )
     .unwrap();
+    let bubble = matches!(case, Case::NeutralBubble | Case::GasBubble);
     let mut fluid = Fluid::<D3Q15, f64>::new(
         Grid::new(n, n, n),
         FluidParams {
             collision: Collision::Bgk { tau: 1.0 },
             forcing: Forcing::Guo,
-            shan_chen: shan_chen.then_some(ShanChen::exponential(
-                -5.2,
-                if case == Case::NeutralBubble {
-                    -1.0
-                } else {
-                    1.5
-                },
-            )),
+            shan_chen: shan_chen.then_some(ShanChen {
+                gas: (case == Case::GasBubble).then_some(Gas { g_wg: 5.0 }),
+                ..ShanChen::exponential(-5.2, if bubble { -1.0 } else { 1.5 })
+            }),
             accel: [0.0; 3],
             top_density: None,
         },
     )
     .unwrap();
     let grain = [0.3 * n as f64, 0.5 * n as f64, 0.45 * n as f64];
-    fluid.init_with(|x, y, z| {
-        if case != Case::NeutralBubble {
-            return (rho_l, [0.0; 3]);
-        }
-        // Vapour (0.09) inside radius 5 about a centre 4 nodes from the grain's.
+    // Outside the bubble: 0 inside radius 5 about a centre 4 nodes from the grain's, 1
+    // far from it.
+    let outside = |x: usize, y: usize, z: usize| {
         let p = [
             x as f64 - grain[0] - 4.0,
             y as f64 - grain[1],
             z as f64 - grain[2],
         ];
         let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        let rho = 0.09 + (rho_l - 0.09) * 0.5 * (1.0 + ((r - 5.0) / 1.5).tanh());
-        (rho, [0.0; 3])
+        0.5 * (1.0 + ((r - 5.0) / 1.5).tanh())
+    };
+    fluid.init_with(|x, y, z| {
+        if !bubble {
+            return (rho_l, [0.0; 3]);
+        }
+        // Vapour (0.09) inside.
+        (0.09 + (rho_l - 0.09) * outside(x, y, z), [0.0; 3])
     });
+    fluid.init_gas_with(|x, y, z| (0.15 * (1.0 - outside(x, y, z)), [0.0; 3]));
     CoupledSystem::new(
         fluid,
         dem,
@@ -105,7 +112,7 @@ fn closed_box(case: Case) -> CoupledSystem<D3Q15, f64> {
         // The implicit drag trades exact conservation for stability (CouplingParams).
         CouplingParams {
             implicit_drag: false,
-            reference_density: (case == Case::NeutralBubble).then_some(rho_l),
+            reference_density: bubble.then_some(rho_l),
             ..CouplingParams::default()
         },
     )
@@ -150,6 +157,13 @@ fn momentum_is_conserved_with_shan_chen_wetting_grain() {
 #[test]
 fn momentum_is_conserved_with_a_bubble_at_a_neutral_grain() {
     check(Case::NeutralBubble);
+}
+
+#[test]
+fn momentum_is_conserved_with_a_gas_bubble_at_a_grain() {
+    let sys = closed_box(Case::GasBubble);
+    assert!(sys.fluid.gas_mass() > 10.0, "the bubble holds gas");
+    check(Case::GasBubble);
 }
 
 /// The same bubble case with one and with three threads: the neutral walls' ψ and the

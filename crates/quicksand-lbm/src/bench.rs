@@ -125,6 +125,7 @@ fn run_steps<L: Lattice, T: Real>(inp: &LbmBenchInput) -> Result<f64, LbmError> 
             g: -5.2,
             potential: Potential::exponential(),
             rho_wall: 0.0,
+            gas: None,
         });
     }
     // A gently perturbed state so that the kernel does real arithmetic.

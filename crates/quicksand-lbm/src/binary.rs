@@ -44,7 +44,7 @@ use crate::grid::Grid;
 use crate::lattice::{Lattice, CS2, Q_MAX};
 use crate::multiphase::eos::Potential;
 use crate::real::Real;
-use crate::stream_collide::SyncPtr;
+use crate::stream_collide::{psi_virtual_walls, SyncPtr, PLAIN, SOLID};
 
 /// Index of the water component.
 pub const WATER: usize = 0;
@@ -146,12 +146,10 @@ pub struct BinaryFluid<L: Lattice, T: Real = f64> {
     rho: [Vec<f64>; 2],
     /// Barycentric velocity (with the half-force term) from the last collide pass.
     u: Vec<[f64; 3]>,
-    /// Solid nodes (static: halfway bounce-back for both components).
-    solid: Vec<bool>,
+    /// Per node: `SOLID` (static: halfway bounce-back for both components) or `PLAIN`.
+    flags: Vec<u8>,
     /// Per (y, z) row: whether any of its nodes is solid.
     row_solid: Vec<bool>,
-    /// The solid nodes, in index order (their neutral ψ after each density pass).
-    solid_ids: Vec<usize>,
     steps: u64,
     _l: std::marker::PhantomData<L>,
 }
@@ -180,9 +178,8 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
             psi_w: vec![0.0; n],
             rho: [vec![0.0; n], vec![0.0; n]],
             u: vec![[0.0; 3]; n],
-            solid: vec![false; n],
+            flags: vec![PLAIN; n],
             row_solid: vec![false; grid.rows()],
-            solid_ids: Vec::new(),
             steps: 0,
             _l: std::marker::PhantomData,
         };
@@ -226,14 +223,12 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
     /// wetting: its ψ_w and ρ_g are the means of its fluid neighbours', so it exerts no
     /// Shan–Chen force of its own). Its populations are discarded.
     pub fn set_solid(&mut self, id: usize) {
-        if self.solid[id] {
+        if self.flags[id] == SOLID {
             return;
         }
         let n = self.grid.n();
-        self.solid[id] = true;
+        self.flags[id] = SOLID;
         self.row_solid[id / self.grid.nx] = true;
-        let at = self.solid_ids.partition_point(|&s| s < id);
-        self.solid_ids.insert(at, id);
         for f in &mut self.f {
             for i in 0..L::Q {
                 f[i * n + id] = T::from_f64(0.0);
@@ -243,7 +238,7 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
 
     /// Whether node `id` is solid.
     pub fn is_solid(&self, id: usize) -> bool {
-        self.solid[id]
+        self.flags[id] == SOLID
     }
 
     /// Sets every fluid node to equilibrium at (ρ_w, ρ_g, u) = `init(x, y, z)`; solid
@@ -253,7 +248,7 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
         let n = g.n();
         for id in 0..n {
             let [x, y, z] = g.coords(id);
-            let (rw, rg, u) = if self.solid[id] {
+            let (rw, rg, u) = if self.flags[id] == SOLID {
                 (0.0, 0.0, [0.0; 3])
             } else {
                 init(x, y, z)
@@ -321,7 +316,9 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
         self.collide_pass();
         std::mem::swap(&mut self.f, &mut self.tmp);
         if let Some(rho_top) = self.params.top_water_density {
-            self.top_face(rho_top);
+            let flags = &self.flags;
+            let [fw, fg] = &mut self.f;
+            top_face::<L, T>(&self.grid, [fw, fg], |id| flags[id] != SOLID, rho_top);
         }
         self.steps += 1;
     }
@@ -355,14 +352,15 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
         if self.row_solid[src / nx] {
             let own = L::OPP[i] * n + first;
             for (x, o) in out.iter_mut().enumerate() {
-                if self.solid[src + Grid::wrap(x, -ex, nx)] {
+                if self.flags[src + Grid::wrap(x, -ex, nx)] == SOLID {
                     *o = f[own + x].to_f64();
                 }
             }
         }
     }
 
-    /// ρ_σ and ψ_w of every fluid node from the populations it pulls.
+    /// ρ_σ and ψ_w of every fluid node from the populations it pulls; solids take the
+    /// neutral values of their fluid neighbours.
     fn density_pass(&mut self) {
         let g = self.grid;
         let nxy = g.nx * g.ny;
@@ -370,6 +368,7 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
         let [mut rho_w, mut rho_g] = std::mem::take(&mut self.rho);
         let mut psi = std::mem::take(&mut self.psi_w);
         let this = &*self;
+        let kernel = this.kernel();
         rho_w
             .par_chunks_mut(nxy)
             .zip(rho_g.par_chunks_mut(nxy))
@@ -377,155 +376,175 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
             .enumerate()
             .for_each(|(z, ((rw, rg), ps))| {
                 let nx = g.nx;
-                let mut buf = vec![0.0; 2 * nx];
+                let mut buf = vec![0.0; nx];
                 for y in 0..g.ny {
                     let (src, _) = this.row_tables(y, z);
                     let first = g.idx(0, y, z);
                     let k = nx * y;
-                    rw[k..k + nx].fill(0.0);
-                    rg[k..k + nx].fill(0.0);
-                    for i in 0..L::Q {
-                        let (bw, bg) = buf.split_at_mut(nx);
-                        this.pull_row(WATER, src[i], i, first, bw);
-                        this.pull_row(GAS, src[i], i, first, bg);
-                        for x in 0..nx {
-                            rw[k + x] += bw[x];
-                            rg[k + x] += bg[x];
-                        }
-                    }
-                    for x in 0..nx {
-                        ps[k + x] = this.params.water.psi(rw[k + x], this.params.g_ww);
-                    }
-                    if this.row_solid[first / nx] {
-                        for x in 0..nx {
-                            if this.solid[first + x] {
-                                (rw[k + x], rg[k + x], ps[k + x]) = (0.0, 0.0, 0.0);
-                            }
-                        }
-                    }
+                    let mut pull = |s: usize, i: usize, out: &mut [f64]| {
+                        this.pull_row(s, src[i], i, first, out)
+                    };
+                    let row = [&mut rw[k..k + nx], &mut rg[k..k + nx], &mut ps[k..k + nx]];
+                    let flags = this.row_solid[first / nx].then(|| &this.flags[first..first + nx]);
+                    row_densities::<L>(&kernel, &mut pull, row, flags, &mut buf);
                 }
             });
-        // Neutral wetting: each solid node takes the mean ψ_w and ρ_g of its fluid
-        // neighbours (read from fluid nodes only, so the order does not matter). With a
-        // floor, z is not periodic: neighbours across the z = 0 | nz − 1 seam do not
-        // count (the floor's value is its upper side's; counting the top layer made the
-        // floor water-wetting: a bubble on it stood at 2.1 × its base radius, test
-        // `a_bubble_on_the_floor_meets_it_at_90_degrees`).
-        let seam = self.params.bottom_wall;
-        for &id in &self.solid_ids {
-            let [x, y, z] = g.coords(id);
-            let (mut sp, mut sg, mut k) = (0.0, 0.0, 0);
-            for i in 1..L::Q {
-                let zn = z as i64 + L::E[i][2] as i64;
-                if seam && (zn < 0 || zn >= g.nz as i64) {
-                    continue;
-                }
-                let nb = g.neighbor(x, y, z, L::E[i]);
-                if !self.solid[nb] {
-                    sp += psi[nb];
-                    sg += rho_g[nb];
-                    k += 1;
-                }
-            }
-            if k > 0 {
-                psi[id] = sp / k as f64;
-                rho_g[id] = sg / k as f64;
-            }
-        }
+        // Neutral wetting for both interaction potentials (the floor's value from its
+        // upper side only: z is not periodic with a floor).
+        let walled = self.params.bottom_wall;
+        psi_virtual_walls::<L>(&g, &self.flags, &mut psi, 0.0, walled);
+        psi_virtual_walls::<L>(&g, &self.flags, &mut rho_g, 0.0, walled);
         self.rho = [rho_w, rho_g];
         self.psi_w = psi;
+    }
+
+    /// The interaction and collision constants of the row kernel.
+    fn kernel(&self) -> Kernel {
+        let p = &self.params;
+        Kernel {
+            water: p.water,
+            g_ww: p.g_ww,
+            g_wg: p.g_wg,
+            accel: p.accel,
+            rates: p.collision.rates(),
+        }
     }
 
     fn collide_pass(&mut self) {
         let g = self.grid;
         let n = g.n();
-        let p = self.params;
-        let rates = p.collision.rates();
+        let kernel = self.kernel();
         let dst = [
             SyncPtr(self.tmp[WATER].as_mut_ptr()),
             SyncPtr(self.tmp[GAS].as_mut_ptr()),
         ];
         let u_out = SyncPtr(self.u.as_mut_ptr());
         let this = &*self;
+        let fields = Fields {
+            psi_w: &this.psi_w,
+            rho: [&this.rho[WATER], &this.rho[GAS]],
+        };
         (0..g.nz).into_par_iter().for_each(|z| {
             let nx = g.nx;
             let mut row = RowScratch::new(L::Q, nx);
             for y in 0..g.ny {
                 let (src, nbr) = this.row_tables(y, z);
                 let first = g.idx(0, y, z);
-                row.collide::<L, T>(this, first, &src, &nbr, rates);
-                if this.row_solid[first / nx] {
-                    row.clear_solids(&this.solid[first..first + nx]);
-                }
-                for (s, buf) in row.out.iter().enumerate() {
-                    for i in 0..L::Q {
-                        let run = &buf[i * nx..(i + 1) * nx];
-                        let at = i * n + first;
-                        assert!(at + nx <= L::Q * n);
-                        // SAFETY: in bounds (checked); slots (i, first..first + nx) of the
-                        // scratch are written by this row's task alone, and nothing reads
-                        // the scratch during the pass, so this is the only reference.
-                        let slots = unsafe { std::slice::from_raw_parts_mut(dst[s].0.add(at), nx) };
-                        for (d, &v) in slots.iter_mut().zip(run) {
-                            *d = T::from_f64(v);
-                        }
-                    }
-                }
-                for x in 0..nx {
-                    let u = [row.u[0][x], row.u[1][x], row.u[2][x]];
-                    // SAFETY: element first + x is written by this row's task alone.
-                    unsafe { u_out.write(first + x, u) };
-                }
+                let mut pull =
+                    |s: usize, i: usize, out: &mut [f64]| this.pull_row(s, src[i], i, first, out);
+                row.collide::<L>(&fields, &kernel, first, &nbr, &mut pull);
+                let solids = this.row_solid[first / nx].then(|| &this.flags[first..first + nx]);
+                // SAFETY: row (y, z) of the scratch and of u is this task's alone.
+                unsafe { row.store::<L, T>(dst, n, first, solids, Some(u_out)) };
             }
         });
     }
+}
 
-    /// Non-equilibrium extrapolation (as [`crate::boundary::pressure`]) of both components
-    /// from the layer below: water at `rho_top`, the gas at the density below it (zero
-    /// normal gradient); the face's velocity is the tangential part of the barycentric
-    /// velocity below. The gas populations are then scaled to the gas mass the top node
-    /// held before the overwrite, so no gas enters or leaves through the face (without it
-    /// the extrapolation gained 0.2 % of a column's gas per 2000 steps, measured with the
-    /// `pore_bubble` example): a bubble cannot vent, the face is a reservoir of water only.
-    fn top_face(&mut self, rho_top: f64) {
-        let g = self.grid;
-        let n = g.n();
-        let (zt, zb) = (g.nz - 1, g.nz - 2);
-        for y in 0..g.ny {
-            for x in 0..g.nx {
-                let (top, nb) = (g.idx(x, y, zt), g.idx(x, y, zb));
-                if self.solid[top] || self.solid[nb] {
-                    continue;
-                }
-                let mut rho = [0.0; 2];
-                let mut j = [0.0; 3];
-                for (s, f) in self.f.iter().enumerate() {
-                    for i in 0..L::Q {
-                        let v = f[i * n + nb].to_f64();
-                        rho[s] += v;
-                        for (c, jc) in j.iter_mut().enumerate() {
-                            *jc += L::EF[i][c] * v;
-                        }
+/// The constants of the two-component row kernel.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Kernel {
+    pub water: Potential,
+    pub g_ww: f64,
+    pub g_wg: f64,
+    pub accel: [f64; 3],
+    pub rates: Rates,
+}
+
+/// The fields a row's collision reads around it (every node of the grid): ψ_w and ρ_σ,
+/// solids holding their neutral values.
+pub(crate) struct Fields<'a> {
+    pub psi_w: &'a [f64],
+    pub rho: [&'a [f64]; 2],
+}
+
+/// ρ_w, ρ_g and ψ_w (`row`, in that order) of one row's nodes from the populations they
+/// pull (`pull(σ, i, out)`: population i of component σ for each node of the row);
+/// solid nodes (`flags` of the row, when it has any) get zeros (their neutral values
+/// come after the whole pass). `buf`: nx values of scratch.
+#[inline]
+pub(crate) fn row_densities<L: Lattice>(
+    k: &Kernel,
+    pull: &mut impl FnMut(usize, usize, &mut [f64]),
+    row: [&mut [f64]; 3],
+    flags: Option<&[u8]>,
+    buf: &mut [f64],
+) {
+    let [rw, rg, ps] = row;
+    let nx = rw.len();
+    for (s, acc) in [&mut *rw, &mut *rg].into_iter().enumerate() {
+        acc.fill(0.0);
+        for i in 0..L::Q {
+            pull(s, i, &mut buf[..nx]);
+            for x in 0..nx {
+                acc[x] += buf[x];
+            }
+        }
+    }
+    for x in 0..nx {
+        ps[x] = k.water.psi(rw[x], k.g_ww);
+    }
+    if let Some(flags) = flags {
+        for x in 0..nx {
+            if flags[x] == SOLID {
+                (rw[x], rg[x], ps[x]) = (0.0, 0.0, 0.0);
+            }
+        }
+    }
+}
+
+/// Non-equilibrium extrapolation (as [`crate::boundary::pressure`]) of both components
+/// `f` (water, gas) from the layer below onto the top layer z = nz − 1, at the fluid
+/// nodes (`fluid(id)`) whose node below is fluid too: water at `rho_top`, the gas at the
+/// density below it (zero normal gradient); the face's velocity is the tangential part
+/// of the barycentric velocity below. The gas populations are then scaled to the gas
+/// mass the top node held before the overwrite, so no gas enters or leaves through the
+/// face (without it the extrapolation gained 0.2 % of a column's gas per 2000 steps,
+/// measured with the `pore_bubble` example): a bubble cannot vent, the face is a
+/// reservoir of water only.
+pub(crate) fn top_face<L: Lattice, T: Real>(
+    g: &Grid,
+    f: [&mut [T]; 2],
+    fluid: impl Fn(usize) -> bool,
+    rho_top: f64,
+) {
+    let n = g.n();
+    let (zt, zb) = (g.nz - 1, g.nz - 2);
+    let [fw, fg] = f;
+    for y in 0..g.ny {
+        for x in 0..g.nx {
+            let (top, nb) = (g.idx(x, y, zt), g.idx(x, y, zb));
+            if !fluid(top) || !fluid(nb) {
+                continue;
+            }
+            let mut rho = [0.0; 2];
+            let mut j = [0.0; 3];
+            for (s, f) in [&*fw, &*fg].into_iter().enumerate() {
+                for i in 0..L::Q {
+                    let v = f[i * n + nb].to_f64();
+                    rho[s] += v;
+                    for (c, jc) in j.iter_mut().enumerate() {
+                        *jc += L::EF[i][c] * v;
                     }
                 }
-                let tot = rho[0] + rho[1];
-                let u = [j[0] / tot, j[1] / tot, j[2] / tot];
-                let u_b = [u[0], u[1], 0.0];
-                let rho_b = [rho_top, rho[GAS]];
-                for (s, f) in self.f.iter_mut().enumerate() {
-                    let held: f64 = (0..L::Q).map(|i| f[i * n + top].to_f64()).sum();
-                    let mut sum = 0.0;
+            }
+            let tot = rho[0] + rho[1];
+            let u = [j[0] / tot, j[1] / tot, j[2] / tot];
+            let u_b = [u[0], u[1], 0.0];
+            let rho_b = [rho_top, rho[GAS]];
+            for (s, f) in [(WATER, &mut *fw), (GAS, &mut *fg)] {
+                let held: f64 = (0..L::Q).map(|i| f[i * n + top].to_f64()).sum();
+                let mut sum = 0.0;
+                for i in 0..L::Q {
+                    let neq = f[i * n + nb].to_f64() - feq_i::<L>(i, rho[s], u);
+                    let v = feq_i::<L>(i, rho_b[s], u_b) + neq;
+                    f[i * n + top] = T::from_f64(v);
+                    sum += v;
+                }
+                if s == GAS && sum > 0.0 && held >= 0.0 {
+                    let scale = held / sum;
                     for i in 0..L::Q {
-                        let neq = f[i * n + nb].to_f64() - feq_i::<L>(i, rho[s], u);
-                        let v = feq_i::<L>(i, rho_b[s], u_b) + neq;
-                        f[i * n + top] = T::from_f64(v);
-                        sum += v;
-                    }
-                    if s == GAS && sum > 0.0 && held >= 0.0 {
-                        let scale = held / sum;
-                        for i in 0..L::Q {
-                            f[i * n + top] = T::from_f64(f[i * n + top].to_f64() * scale);
-                        }
+                        f[i * n + top] = T::from_f64(f[i * n + top].to_f64() * scale);
                     }
                 }
             }
@@ -535,7 +554,7 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
 
 /// `out[x] = s[(x + dx) mod nx]` as f64, for a row `s` of nx values and |dx| ≤ 1.
 #[inline(always)]
-fn shifted<T: Real>(s: &[T], dx: i32, out: &mut [f64]) {
+pub(crate) fn shifted<T: Real>(s: &[T], dx: i32, out: &mut [f64]) {
     let nx = out.len();
     let s = &s[..nx];
     let copy = |dst: &mut [f64], src: &[T]| {
@@ -559,7 +578,7 @@ fn shifted<T: Real>(s: &[T], dx: i32, out: &mut [f64]) {
 /// One task's row buffers for the collide pass, every quantity as a run over x so that
 /// the loops over x vectorise: pulled and post-collision populations (i nx + x) of both
 /// components, the neighbours' ψ_w and ρ_g, and the row's moments, forces and velocity.
-struct RowScratch {
+pub(crate) struct RowScratch {
     nx: usize,
     pull: [Vec<f64>; 2],
     out: [Vec<f64>; 2],
@@ -569,15 +588,17 @@ struct RowScratch {
     j: [[Vec<f64>; 3]; 2],
     /// Per component: Σ_i w_i (its neighbours' interaction potential) e_i.
     sum: [[Vec<f64>; 3]; 2],
+    /// Per component: the row's densities Σ_i f_i of the pulled populations.
+    rho: [Vec<f64>; 2],
     u: [Vec<f64>; 3],
 }
 
 impl RowScratch {
     /// Zero populations and velocity for the row's solid nodes (their lanes computed
     /// from nothing).
-    fn clear_solids(&mut self, solid: &[bool]) {
+    fn clear_solids(&mut self, flags: &[u8]) {
         let nx = self.nx;
-        for (x, _) in solid.iter().enumerate().filter(|(_, &s)| s) {
+        for (x, _) in flags.iter().enumerate().filter(|(_, &f)| f == SOLID) {
             for out in &mut self.out {
                 for v in out.iter_mut().skip(x).step_by(nx) {
                     *v = 0.0;
@@ -589,7 +610,49 @@ impl RowScratch {
         }
     }
 
-    fn new(q: usize, nx: usize) -> Self {
+    /// Writes the row's post-collision populations (both components, solid nodes as
+    /// zeros: `flags` of the row when it has solids) to slots (i, first..first + nx) of
+    /// `dst` (grids of `n` nodes), and the velocity to `u` (when given).
+    ///
+    /// # Safety
+    /// `dst` and `u` point to whole grids; the row's slots are written by this task alone
+    /// and read by none during the pass.
+    pub(crate) unsafe fn store<L: Lattice, T: Real>(
+        &mut self,
+        dst: [SyncPtr<T>; 2],
+        n: usize,
+        first: usize,
+        flags: Option<&[u8]>,
+        u: Option<SyncPtr<[f64; 3]>>,
+    ) {
+        let nx = self.nx;
+        if let Some(flags) = flags {
+            self.clear_solids(flags);
+        }
+        for (s, buf) in self.out.iter().enumerate() {
+            for i in 0..L::Q {
+                let run = &buf[i * nx..(i + 1) * nx];
+                let at = i * n + first;
+                assert!(at + nx <= L::Q * n);
+                // SAFETY: in bounds (checked); slots (i, first..first + nx) are written by
+                // this row's task alone and nothing reads them during the pass (the
+                // caller's contract), so this is the only reference.
+                let slots = unsafe { std::slice::from_raw_parts_mut(dst[s].0.add(at), nx) };
+                for (d, &v) in slots.iter_mut().zip(run) {
+                    *d = T::from_f64(v);
+                }
+            }
+        }
+        if let Some(u_out) = u {
+            for x in 0..nx {
+                let v = [self.u[0][x], self.u[1][x], self.u[2][x]];
+                // SAFETY: element first + x is written by this row's task alone.
+                unsafe { u_out.write(first + x, v) };
+            }
+        }
+    }
+
+    pub(crate) fn new(q: usize, nx: usize) -> Self {
         let v = || vec![0.0; nx];
         let v3 = || [v(), v(), v()];
         Self {
@@ -600,23 +663,25 @@ impl RowScratch {
             nb_gas: v(),
             j: [v3(), v3()],
             sum: [v3(), v3()],
+            rho: [v(), v()],
             u: v3(),
         }
     }
 
-    /// Pull, forces, common velocity and BGK–Guo collision of the row starting at node
-    /// `first`, into `self.out` and `self.u`.
-    #[allow(clippy::too_many_arguments)]
-    fn collide<L: Lattice, T: Real>(
+    /// Pull (`pull(σ, i, out)`: population i of component σ for each node of the row),
+    /// forces, common velocity and TRT/BGK–Guo collision of the row starting at node
+    /// `first` (`nbr[i]`: the first node of the row of its neighbours x + e_i), into
+    /// `self.out` and `self.u`.
+    pub(crate) fn collide<L: Lattice>(
         &mut self,
-        fl: &BinaryFluid<L, T>,
+        fl: &Fields<'_>,
+        p: &Kernel,
         first: usize,
-        src: &[usize; Q_MAX],
         nbr: &[usize; Q_MAX],
-        rates: Rates,
+        pull: &mut impl FnMut(usize, usize, &mut [f64]),
     ) {
         let nx = self.nx;
-        let p = &fl.params;
+        let rates = p.rates;
         for s in 0..2 {
             for c in 0..3 {
                 self.j[s][c].fill(0.0);
@@ -630,8 +695,7 @@ impl RowScratch {
             shifted(&fl.psi_w[nbr[i]..nbr[i] + nx], L::E[i][0], pw_nb);
             shifted(&fl.rho[GAS][nbr[i]..nbr[i] + nx], L::E[i][0], pg_nb);
             for s in 0..2 {
-                let buf = &mut self.pull[s][i * nx..(i + 1) * nx];
-                fl.pull_row(s, src[i], i, first, buf);
+                pull(s, i, &mut self.pull[s][i * nx..(i + 1) * nx]);
             }
             let fw = &self.pull[WATER][i * nx..(i + 1) * nx];
             let fg = &self.pull[GAS][i * nx..(i + 1) * nx];
@@ -653,9 +717,24 @@ impl RowScratch {
                 }
             }
         }
-        let rw = &fl.rho[WATER][first..first + nx];
-        let rg = &fl.rho[GAS][first..first + nx];
+        // The densities of the equilibria and the body force from the pulled populations
+        // (summed as the density pass does, in i order), so that the collision conserves
+        // each component's mass also when the bounce-back was restaged after the fields
+        // were computed; the interaction potentials ψ_w and ρ_g of the node itself from
+        // the fields, as its neighbours see them (the pair forces stay antisymmetric).
+        for s in 0..2 {
+            let acc = &mut self.rho[s][..nx];
+            acc.fill(0.0);
+            for i in 0..L::Q {
+                let f = &self.pull[s][i * nx..(i + 1) * nx];
+                for x in 0..nx {
+                    acc[x] += f[x];
+                }
+            }
+        }
+        let (rw, rg) = (&self.rho[WATER][..nx], &self.rho[GAS][..nx]);
         let pw = &fl.psi_w[first..first + nx];
+        let pg = &fl.rho[GAS][first..first + nx];
         // Forces (into `sum`) and the common velocity.
         for c in 0..3 {
             let a = p.accel[c];
@@ -665,7 +744,7 @@ impl RowScratch {
             let u = &mut self.u[c][..nx];
             for x in 0..nx {
                 let f_w = -pw[x] * sw[x] + rw[x] * a;
-                let f_g = -rg[x] * sg[x] + rg[x] * a;
+                let f_g = -pg[x] * sg[x] + rg[x] * a;
                 sw[x] = f_w;
                 sg[x] = f_g;
                 u[x] = (jw[x] + jg[x] + 0.5 * (f_w + f_g)) / (rw[x] + rg[x]);

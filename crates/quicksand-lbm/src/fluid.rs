@@ -14,6 +14,10 @@ use crate::real::Real;
 use crate::stream_collide::{self, Moments, Pops, StepInput};
 
 mod checkpoint;
+mod gas;
+
+pub use gas::Gas;
+use gas::GasState;
 
 /// Shan–Chen single-component multiphase parameters (SPEC §2.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,6 +30,9 @@ pub struct ShanChen {
     /// Negative: neutral wetting — each solid node takes the mean ψ of its fluid
     /// neighbours (virtual density), so solids add no Shan–Chen force of their own.
     pub rho_wall: f64,
+    /// A non-condensable gas as a second component ([`Gas`], `crate::binary`'s model):
+    /// needs neutral wetting and Guo forcing.
+    pub gas: Option<Gas>,
 }
 
 impl ShanChen {
@@ -39,6 +46,7 @@ impl ShanChen {
                 rho0: 1.0,
             },
             rho_wall,
+            gas: None,
         }
     }
 
@@ -91,6 +99,25 @@ impl FluidParams {
                     "finite (>= 0, or < 0 for neutral wetting)",
                 ));
             }
+            if let Some(gas) = sc.gas {
+                if !(gas.g_wg.is_finite() && gas.g_wg >= 0.0) {
+                    return Err(LbmError::invalid("g_wg", gas.g_wg, ">= 0"));
+                }
+                if sc.rho_wall >= 0.0 {
+                    return Err(LbmError::invalid(
+                        "rho_wall",
+                        sc.rho_wall,
+                        "< 0 (neutral wetting) with a gas component",
+                    ));
+                }
+                if self.forcing != Forcing::Guo {
+                    return Err(LbmError::invalid(
+                        "forcing",
+                        format!("{:?}", self.forcing),
+                        "Guo with a gas component",
+                    ));
+                }
+            }
         }
         if self.accel.iter().any(|a| !a.is_finite()) {
             return Err(LbmError::invalid(
@@ -141,6 +168,8 @@ pub struct Fluid<L: Lattice, T: Real> {
     staged_links: Vec<LinkPlane>,
     rho: Vec<f64>,
     u: Vec<[f64; 3]>,
+    /// The gas component, when [`ShanChen::gas`] is set.
+    gas: Option<GasState<T>>,
     _lattice: std::marker::PhantomData<L>,
 }
 
@@ -193,6 +222,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             staged_links: vec![LinkPlane::default(); grid.nz],
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
+            gas: params
+                .shan_chen
+                .and_then(|s| s.gas)
+                .map(|_| GasState::new(L::Q, &grid)),
             _lattice: std::marker::PhantomData,
         };
         fl.init_with(|_, _, _| (1.0, [0.0; 3]));
@@ -353,16 +386,20 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         m
     }
 
-    /// Total momentum Σ f e over fluid nodes (post-collision populations).
+    /// Total momentum Σ f e over fluid nodes (post-collision populations), of both
+    /// components with gas.
     pub fn total_momentum(&self) -> [f64; 3] {
         let n = self.grid.n();
         let mut p = [0.0; 3];
-        for id in 0..n {
-            if self.owner[id] == FLUID {
-                for i in 0..L::Q {
-                    let v = self.f[i * n + id].to_f64();
-                    for c in 0..3 {
-                        p[c] += L::E[i][c] as f64 * v;
+        let sets = std::iter::once(&self.f).chain(self.gas.as_ref().map(|g| &g.f));
+        for f in sets {
+            for id in 0..n {
+                if self.owner[id] == FLUID {
+                    for i in 0..L::Q {
+                        let v = f[i * n + id].to_f64();
+                        for c in 0..3 {
+                            p[c] += L::E[i][c] as f64 * v;
+                        }
                     }
                 }
             }
@@ -485,6 +522,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
     /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
     fn stage_and_psi<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
+        if self.gas.is_some() {
+            let planes = self.stage_two(hook);
+            self.restage = false;
+            return planes;
+        }
         let staging = Staging::new(
             &self.links,
             &self.bodies,
@@ -560,7 +602,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 &inp, psi, psi_of, psi_lanes, psi_wall, staging, hook, constant,
             );
             if !constant {
-                stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall);
+                stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall, false);
             }
             planes
         } else {
@@ -575,6 +617,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         }
         // A body's motion changed since the staging: the step restages row by row.
         let restage = std::mem::take(&mut self.restage);
+        if self.gas.is_some() {
+            self.advance_two(restage, with_moments);
+            std::mem::swap(&mut self.f, &mut self.f_next);
+            self.steps += 1;
+            return;
+        }
         let sc = self.params.shan_chen;
         let accel = self.params.accel;
         let code = if sc.is_none() && accel == [0.0; 3] {

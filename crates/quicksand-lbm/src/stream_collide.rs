@@ -623,12 +623,21 @@ pub(crate) fn psi_pass<
 /// fluid sees no Shan–Chen force from the solid beyond what a continuation of itself
 /// would exert (a 90° contact angle, no adsorbed layer). Solid nodes with no fluid
 /// neighbour keep `psi_wall`. Reads only fluid nodes and writes only solid nodes, so the
-/// planes run in parallel without conflict.
+/// planes run in parallel without conflict. The field may be any interaction potential
+/// (the two-component fluid passes ψ_w and ρ_g in turn).
+///
+/// `z_walled`: z is not periodic (a floor at z = 0 under a top face at nz − 1), so
+/// neighbours across the z = 0 | nz − 1 seam do not count — the floor's value is its
+/// upper side's. Counting them made a floor under a bubble water-wetting, the top
+/// layer's liquid averaged in (a bubble on it stood at 2.1 × its base radius;
+/// `tests/binary_gas.rs`). The single-component scenarios still pass `false` (README,
+/// Known problems).
 pub(crate) fn psi_virtual_walls<L: Lattice>(
     grid: &Grid,
     flags: &[u8],
     psi: &mut [f64],
     psi_wall: f64,
+    z_walled: bool,
 ) {
     assert_eq!(psi.len(), grid.n());
     let out = SyncPtr(psi.as_mut_ptr());
@@ -639,10 +648,17 @@ pub(crate) fn psi_virtual_walls<L: Lattice>(
             if !row.contains(&SOLID) {
                 continue;
             }
-            // Start (x = 0) of each direction's neighbour row.
+            // Start (x = 0) of each direction's neighbour row; the directions across a
+            // walled seam left out.
             let mut nb_row = [0usize; Q_MAX];
+            let mut counted = 0u32;
             for i in 1..L::Q {
                 let e = L::E[i];
+                let across = (z == 0 && e[2] < 0) || (z + 1 == grid.nz && e[2] > 0);
+                if z_walled && across {
+                    continue;
+                }
+                counted |= 1 << i;
                 nb_row[i] = grid.idx(
                     0,
                     Grid::wrap(y, e[1], grid.ny),
@@ -655,6 +671,9 @@ pub(crate) fn psi_virtual_walls<L: Lattice>(
                 }
                 let (mut sw, mut s) = (0.0, 0.0);
                 for i in 1..L::Q {
+                    if counted & (1 << i) == 0 {
+                        continue;
+                    }
                     let nb = nb_row[i] + Grid::wrap(x, L::E[i][0], grid.nx);
                     if flags[nb] != SOLID {
                         sw += L::W[i];

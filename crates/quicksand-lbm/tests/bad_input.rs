@@ -35,6 +35,7 @@ fn non_negative_g_is_refused() {
             g,
             potential: Potential::exponential(),
             rho_wall: 1.0,
+            gas: None,
         };
         let m = err(FluidParams {
             shan_chen: Some(sc),

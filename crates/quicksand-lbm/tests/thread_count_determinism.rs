@@ -16,6 +16,7 @@ fn run(threads: usize) -> Vec<f64> {
                 g: -5.5,
                 potential: Potential::exponential(),
                 rho_wall: 2.0,
+                gas: None,
             }),
             forcing: Forcing::Guo,
             accel: [0.0, 0.0, -1e-5],

@@ -23,6 +23,7 @@ fn run<L: Lattice, T: Real>(nx: usize, forcing: Forcing, vector: bool) -> (Vec<T
             g: -5.2,
             potential: Potential::exponential(),
             rho_wall: 1.5,
+            gas: None,
         }),
         accel: [1e-5, 0.0, -2e-5],
         top_density: None,

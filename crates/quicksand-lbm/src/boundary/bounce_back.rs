@@ -48,6 +48,8 @@ pub(crate) struct Staging<'a> {
     near_rho: SyncPtr<f64>,
     record: SyncPtr<LinkPlane>,
     planes: usize,
+    /// Whether the populations staged are the gas component's ([`LinkAt::gas`]).
+    gas: bool,
     /// Thread-summed time of the staged rows, ns.
     busy_ns: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
@@ -130,9 +132,16 @@ impl<'a> Staging<'a> {
             near_rho: SyncPtr(near_rho.as_mut_ptr()),
             record: SyncPtr(record.as_mut_ptr()),
             planes: record.len(),
+            gas: false,
             busy_ns: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
+    }
+
+    /// The same staging, of the gas component's populations.
+    pub(crate) fn of_gas(mut self) -> Self {
+        self.gas = true;
+        self
     }
 
     /// Starts the record of plane `z` (its rows `ny`), forgetting the last one.
@@ -291,6 +300,9 @@ pub struct LinkAt {
     /// The staged value f*_{dir̄}(x) + the moving-wall term: the population that comes
     /// back from the wall.
     pub bounced: f64,
+    /// Whether the link is the gas component's (a fluid with gas stages the water's
+    /// links, then the gas's; `rho`, `f_out` and `bounced` are then the gas's).
+    pub gas: bool,
 }
 
 /// Stages the halfway bounce-back of the coming step in the source grid itself: for every
@@ -414,6 +426,7 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                     lever,
                     wall_velocity,
                     bounced: v,
+                    gas: st.gas,
                 };
                 hook.link(scratch, plane, &link);
             }

@@ -1,5 +1,5 @@
-//! Save and restore of the fluid's **state** (populations, node owners, body motions, step
-//! count) for checkpoints, bit for bit, plus the last step's outputs (ρ, u, ψ) so that a
+//! Save and restore of the fluid's **state** (populations of both components with gas,
+//! node owners, body motions, step count) for checkpoints, bit for bit, plus the last step's outputs (ρ, u, ψ) so that a
 //! probe reading them right after a resume sees what the uninterrupted run saw.
 //!
 //! Parameters are not state: the fluid a checkpoint is loaded into is built from the same
@@ -80,6 +80,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         enc.put_f64s(&self.rho);
         enc.put_vec3s(&self.u);
         enc.put_f64s(&self.psi);
+        // The gas component (its presence is part of the parameters' fingerprint).
+        if let Some(gas) = &self.gas {
+            put_populations(enc, &gas.f, &self.owner);
+            enc.put_f64s(&gas.rho);
+        }
     }
 
     /// Replaces the fluid's state with the one `dec` holds (written by [`Self::save_state`]
@@ -141,6 +146,16 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         check_len("velocity count", u.len(), n)?;
         let psi = dec.get_f64s()?;
         check_len("pseudopotential count", psi.len(), self.psi.len())?;
+        let gas = match &self.gas {
+            Some(_) => {
+                let f = get_real::<T>(dec)?;
+                check_len("gas population count", f.len(), L::Q * n)?;
+                let rho = dec.get_f64s()?;
+                check_len("gas density count", rho.len(), n)?;
+                Some((f, rho))
+            }
+            None => None,
+        };
         self.steps = steps;
         self.f = f;
         self.owner = owner;
@@ -148,6 +163,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.rho = rho;
         self.u = u;
         self.psi = psi;
+        if let (Some(state), Some((f, rho))) = (self.gas.as_mut(), gas) {
+            state.f = f;
+            state.rho = rho;
+        }
         // Scratch: every flag recomputed from the restored owners.
         self.changed.clear();
         self.all_dirty = true;

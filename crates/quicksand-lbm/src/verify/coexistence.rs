@@ -71,6 +71,7 @@ impl CoexistenceInput {
                 g: self.g,
                 potential: self.potential,
                 rho_wall: 0.0,
+                gas: None,
             }),
             accel: [0.0; 3],
             top_density: None,
