@@ -803,3 +803,35 @@ impl RowScratch {
         }
     }
 }
+
+impl BinaryParams {
+    /// The inside of a gas bubble whose bulk pressure is `p`, with the liquid outside
+    /// near coexistence (vapour density `rho_vapour`): the gas density ρ_g, found by
+    /// bisection on [0.005, 0.25], and the water's vapour in it, taken as
+    /// ρ_w = ρ_v exp(−11.4 ρ_g) — the water the gas excludes, fitted to the equilibrium
+    /// bubbles measured on D3Q15 and D3Q19 at τ 0.79 (TRT) with G_wg = 5 (ρ_g 0.096 →
+    /// ρ_w 0.030, 0.088 → 0.033; `examples/gas_column.rs`; at ρ_g 0.23 it overestimates:
+    /// 0.0066 against 0.002 measured). A set-up estimate: placing the gas with the water
+    /// at its vapour density instead added the vapour's pressure, and the bubble swelled
+    /// 2.4× in volume. Returns [ρ_w, ρ_g], or None when `p` needs ρ_g outside the range.
+    pub fn bubble_inside(&self, p: f64, rho_vapour: f64) -> Option<[f64; 2]> {
+        let inside = |rho_g: f64| [rho_vapour * (-11.4 * rho_g).exp(), rho_g];
+        let p_of = |rho_g: f64| {
+            let [w, g] = inside(rho_g);
+            self.pressure(w, g)
+        };
+        let (mut lo, mut hi) = (0.005, 0.25);
+        if !(p_of(lo) <= p && p <= p_of(hi)) {
+            return None;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if p_of(mid) < p {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(inside(0.5 * (lo + hi)))
+    }
+}

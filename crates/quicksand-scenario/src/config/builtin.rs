@@ -134,6 +134,9 @@ pub fn paper(s: f64) -> Config {
             diameter_nodes: 60.0,
             depths_m_prototype: Vec::new(),
             top_pressure: "laplace".into(),
+            kind: "vapour".into(),
+            gas_repulsion: 5.0,
+            gas_surface_tension_lu: 0.1,
         },
         motion: Motion {
             kind: "ramped-sine".into(),

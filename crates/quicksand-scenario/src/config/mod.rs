@@ -184,6 +184,18 @@ pub struct Bubbles {
     /// pressure's own shift, Gibbs–Thomson); `coexistence` — the flat interface's
     /// pressure, at which every bubble condenses (SPEC §9).
     pub top_pressure: String,
+    /// What the bubbles hold: `vapour` — the liquid's own vapour (single-component
+    /// Shan–Chen; a vapour bubble has no stable size at a constant-pressure top) |
+    /// `gas` — a non-condensable ideal gas as a second component
+    /// (`quicksand_lbm::binary`; needs `multiphase.wetting = "neutral"` and Guo forcing).
+    pub kind: String,
+    /// Water–gas cross repulsion G_wg with `kind = "gas"` (lattice units; 5 is the
+    /// verified choice: `docs/gas_component_plan.md`).
+    pub gas_repulsion: f64,
+    /// Water–gas surface tension (lattice units) from which a gas bubble's initial gas
+    /// density is set to the Laplace pressure over its surrounding liquid's: measured
+    /// 0.100 at G_wg = 5 (Laplace test, `tests/binary_gas.rs`).
+    pub gas_surface_tension_lu: f64,
 }
 
 /// Base motion along x.
@@ -529,6 +541,50 @@ impl Config {
             &["laplace", "coexistence"],
             "pressure of the top face's reservoir with bubbles",
         )?;
+        one_of(
+            "bubbles.kind",
+            &b.kind,
+            &["vapour", "gas"],
+            "what the bubbles hold",
+        )?;
+        within(
+            "bubbles.gas_repulsion",
+            b.gas_repulsion,
+            3.0,
+            6.0,
+            "G_wg: below 3 the gas dissolves, above 6 densities go negative (docs/gas_component_plan.md)",
+        )?;
+        within(
+            "bubbles.gas_surface_tension_lu",
+            b.gas_surface_tension_lu,
+            1e-3,
+            1.0,
+            "water-gas surface tension, lattice units",
+        )?;
+        if b.kind == "gas" && self.multiphase.wetting != "neutral" {
+            return Err(invalid(
+                "multiphase.wetting",
+                &self.multiphase.wetting,
+                "neutral with bubbles.kind = \"gas\"",
+                "the two-component model's solids take their neighbours' ψ_w and ρ_g",
+            ));
+        }
+        if b.kind == "gas" && b.top_pressure != "coexistence" {
+            return Err(invalid(
+                "bubbles.top_pressure",
+                &b.top_pressure,
+                "coexistence with bubbles.kind = \"gas\"",
+                "a gas bubble needs no reduced liquid pressure; below coexistence the liquid is metastable and cavitates",
+            ));
+        }
+        if b.kind == "gas" && self.fluid.forcing != "guo" {
+            return Err(invalid(
+                "fluid.forcing",
+                &self.fluid.forcing,
+                "guo with bubbles.kind = \"gas\"",
+                "the two-component collision uses Guo's source per component",
+            ));
+        }
         for (i, &z) in b.depths_m_prototype.iter().enumerate() {
             positive(
                 &format!("bubbles.depths_m_prototype[{i}]"),

@@ -123,6 +123,18 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
         "top face's liquid pressure with bubbles: laplace (in equilibrium with a bubble of diameter_nodes) | coexistence (flat interface; bubbles condense)",
     ),
     (
+        "bubbles.kind",
+        "what the bubbles hold: vapour (the liquid's own; no stable size at a constant-pressure top) | gas (a non-condensable ideal gas, second component; needs neutral wetting)",
+    ),
+    (
+        "bubbles.gas_repulsion",
+        "water-gas cross repulsion G_wg with kind = gas (5: verified; 3 to 6)",
+    ),
+    (
+        "bubbles.gas_surface_tension_lu",
+        "water-gas surface tension (lattice units) setting a gas bubble's initial Laplace pressure (measured 0.100)",
+    ),
+    (
         "motion",
         "base motion along x, applied to the base wall (grains and fluid)",
     ),

@@ -345,7 +345,7 @@ fn write_vtk<L: Lattice, T: Real>(
     out: &Path,
     sys: &CoupledSystem<L, T>,
     units: &quicksand_lbm::units::Units,
-    pressure_of: impl Fn(f64) -> f64,
+    pressure_at: impl Fn(usize) -> f64,
     threshold: f64,
     step: u64,
     t_proto: f64,
@@ -373,9 +373,8 @@ fn write_vtk<L: Lattice, T: Real>(
     let rho = sys.fluid.density();
     let owner = sys.fluid.owner();
     let dens: Vec<f64> = rho.iter().map(|&r| units.density_to_kg_m3(r)).collect();
-    let pres: Vec<f64> = rho
-        .iter()
-        .map(|&r| units.pressure_to_pa(pressure_of(r)))
+    let pres: Vec<f64> = (0..rho.len())
+        .map(|id| units.pressure_to_pa(pressure_at(id)))
         .collect();
     let vel: Vec<[f64; 3]> = sys
         .fluid

@@ -8,8 +8,43 @@ use quicksand_dem::measure::coordination::slab_coordination;
 use quicksand_dem::measure::stress::slab_stress;
 use quicksand_dem::Dem;
 use quicksand_lbm::boundary::FLUID;
+use quicksand_lbm::lattice::CS2;
+use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
-use quicksand_lbm::Grid;
+use quicksand_lbm::{Fluid, Grid, Lattice, Real};
+
+/// The pore fluid's bulk equation of state (lattice units): the single-component
+/// Shan–Chen p = c_s² ρ + (G c_s²/2) ψ², and with a gas component its terms
+/// c_s² ρ_g + c_s² G_wg ψ ρ_g (`quicksand_lbm::binary::BinaryParams::pressure`).
+#[derive(Debug, Clone, Copy)]
+pub struct PoreEos {
+    pub pot: Potential,
+    pub g: f64,
+    /// G_wg when the fluid carries gas.
+    pub g_wg: Option<f64>,
+}
+
+impl PoreEos {
+    /// Pressure of water at `rho_w` with gas at `rho_g` (ignored without gas).
+    pub fn pressure(&self, rho_w: f64, rho_g: f64) -> f64 {
+        let psi = self.pot.psi(rho_w, self.g);
+        let p = CS2 * rho_w + 0.5 * self.g * CS2 * psi * psi;
+        match self.g_wg {
+            Some(g_wg) => p + CS2 * rho_g + CS2 * g_wg * psi * rho_g,
+            None => p,
+        }
+    }
+
+    /// The pressure at each node of `fluid`, from the densities of its last step.
+    pub fn at<'a, L: Lattice, T: Real>(
+        &'a self,
+        fluid: &'a Fluid<L, T>,
+    ) -> impl Fn(usize) -> f64 + 'a {
+        let rho = fluid.density();
+        let gas = fluid.gas_density();
+        move |id| self.pressure(rho[id], gas.map_or(0.0, |g| g[id]))
+    }
+}
 
 /// One probe slab, model units.
 #[derive(Debug, Clone)]
@@ -48,7 +83,9 @@ pub struct Sample {
     pub cn_mech: f64,
 }
 
-/// Mean fluid pressure (Pa) over the liquid nodes of lattice layers [k0, k1).
+/// Mean fluid pressure (Pa) over the liquid nodes (water density `rho` above
+/// `threshold`) of lattice layers [k0, k1); `pressure_at(node)` in lattice units.
+#[allow(clippy::too_many_arguments)]
 pub fn liquid_pressure_pa(
     owner: &[u32],
     rho: &[f64],
@@ -56,7 +93,7 @@ pub fn liquid_pressure_pa(
     k0: usize,
     k1: usize,
     threshold: f64,
-    pressure_of: impl Fn(f64) -> f64,
+    pressure_at: impl Fn(usize) -> f64,
     units: &Units,
 ) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
@@ -64,7 +101,7 @@ pub fn liquid_pressure_pa(
         let b = grid.idx(0, 0, k);
         for id in b..b + grid.nx * grid.ny {
             if owner[id] == FLUID && rho[id] > threshold {
-                sum += pressure_of(rho[id]);
+                sum += pressure_at(id);
                 n += 1;
             }
         }

@@ -4,8 +4,10 @@
 use quicksand_coupling::{CoupledSystem, CouplingParams, FluidGravity, LatticeFrame, MomentumRule};
 use quicksand_dem::deposit::pluviation::Pluviation;
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Particles, Wall, G0};
+use quicksand_lbm::binary::BinaryParams;
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
 use quicksand_lbm::collision::Collision;
+use quicksand_lbm::fluid::Gas;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
 use quicksand_lbm::verify::coexistence::{equilibrate_slab, mean_field};
@@ -40,6 +42,29 @@ pub(crate) fn collision(cfg: &Config) -> Collision {
 pub(crate) fn forcing(cfg: &Config) -> Forcing {
     Forcing::parse(&cfg.fluid.forcing).unwrap_or_default()
 }
+
+/// The gas component, when the bubbles hold gas and there are bubbles (a saturated run
+/// is the single-component fluid: the two-component model without gas is that fluid to
+/// round-off, `tests/binary_gas.rs`).
+pub(crate) fn gas(cfg: &Config) -> Option<Gas> {
+    let b = &cfg.bubbles;
+    (b.kind == "gas" && b.target_saturation < 1.0).then_some(Gas {
+        g_wg: b.gas_repulsion,
+    })
+}
+
+/// The run's pore-fluid equation of state (the probes' pressure).
+pub(crate) fn pore_eos(cfg: &Config) -> crate::run::probes::PoreEos {
+    crate::run::probes::PoreEos {
+        pot: derived::potential(cfg),
+        g: cfg.multiphase.g,
+        g_wg: gas(cfg).map(|g| g.g_wg),
+    }
+}
+
+/// A gas bubble's density beyond which the model leaves its range (the water's vapour
+/// inside goes negative: measured at 0.28, `docs/gas_component_plan.md`).
+const GAS_DENSITY_MAX: f64 = 0.25;
 
 /// The measured flat-interface coexistence for the run's own fluid parameters.
 pub(crate) fn fluid_state<L: Lattice>(
@@ -249,7 +274,7 @@ pub(crate) fn coupled<L: Lattice, T: Real>(
             g: cfg.multiphase.g,
             potential: pot,
             rho_wall: fs.rho_wall,
-            gas: None,
+            gas: gas(cfg),
         }),
         accel,
         top_density: Some(fs.rho_top),
@@ -332,6 +357,13 @@ pub type Bubble = ([f64; 3], f64);
 /// deposit's saturation reaches the target; the last bubble is shrunk by bisection so
 /// that the target is met closely. Depths are prototype metres below the surface.
 /// Returns the achieved saturation and the bubble centres (lattice units) and radii.
+///
+/// With `bubbles.kind = "gas"` each bubble is filled with gas (the water inside at its
+/// vapour density, the gas across the same tanh profile) at the Laplace pressure over
+/// the liquid around it: ρ_g = (p_l + 2σ_wg/R)/c_s², p_l the bulk pressure of the liquid
+/// at the bubble's centre before it is placed, σ_wg = `bubbles.gas_surface_tension_lu`
+/// (the water inside is expelled to ~0.002 within the first few hundred steps, so the
+/// gas's own pressure carries the bubble: `tests/binary_gas.rs`).
 pub(crate) fn place_bubbles<L: Lattice, T: Real>(
     cfg: &Config,
     sys: &mut CoupledSystem<L, T>,
@@ -432,11 +464,43 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
             }
             hi
         };
+        // The inside at the Laplace pressure over the liquid at the centre (a placed
+        // bubble's centre is liquid until then; nodes of a grain: the liquid's mean).
+        let inside = match sys.fluid.has_gas() {
+            true => {
+                let at = grid.idx(
+                    (c[0] as usize).min(grid.nx - 1),
+                    (c[1] as usize).min(grid.ny - 1),
+                    (c[2] as usize).min(grid.nz - 1),
+                );
+                let r_l = if owner[at] == FLUID {
+                    rho[at]
+                } else {
+                    fs.rho_liquid
+                };
+                let eos = pore_eos(cfg);
+                let p_in = eos.pressure(r_l, 0.0) + 2.0 * cfg.bubbles.gas_surface_tension_lu / r;
+                let mut bp = BinaryParams::paper_water(cfg.fluid.tau, cfg.bubbles.gas_repulsion);
+                (bp.water, bp.g_ww) = (eos.pot, eos.g);
+                match bp.bubble_inside(p_in, fs.rho_vapor) {
+                    Some(v) if v[1] <= GAS_DENSITY_MAX => Some(v),
+                    _ => {
+                        return Err(RunError::Setup(format!(
+                            "a gas bubble of radius {r:.1} nodes needs bulk pressure {p_in:.4} inside, \
+                             beyond the gas densities the model holds (0.005 to {GAS_DENSITY_MAX}: the \
+                             water inside goes negative above): change bubbles.diameter_nodes"
+                        )))
+                    }
+                }
+            }
+            false => None,
+        };
+        let rho_in = inside.map_or(fs.rho_vapor, |v| v[0]);
         // A diffuse interface (tanh, width ~ the equilibrium one) instead of a density
         // step, which launches pressure waves strong enough to drive the density negative.
         let width = 2.5;
-        let mid = 0.5 * (fs.rho_liquid + fs.rho_vapor);
-        let half = 0.5 * (fs.rho_liquid - fs.rho_vapor);
+        let mid = 0.5 * (fs.rho_liquid + rho_in);
+        let half = 0.5 * (fs.rho_liquid - rho_in);
         let fe = quicksand_lbm::equilibrium::feq_i::<L>;
         for id in nodes_in(c, r + 2.0 * width) {
             let [x, y, z] = grid.coords(id);
@@ -450,11 +514,18 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
                 }
             });
             let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let profile = mid - half * (2.0 * (r - dist) / width).tanh();
+            let inside_frac = (2.0 * (r - dist) / width).tanh();
+            let profile = mid - half * inside_frac;
             if profile < rho[id] {
                 rho[id] = profile;
                 for i in 0..L::Q {
                     sys.fluid.set_population(i, id, fe(i, profile, [0.0; 3]));
+                }
+                if let Some([_, gas_in]) = inside {
+                    let rho_g = gas_in * 0.5 * (1.0 + inside_frac);
+                    for i in 0..L::Q {
+                        sys.fluid.set_gas_population(i, id, fe(i, rho_g, [0.0; 3]));
+                    }
                 }
             }
         }

@@ -7,10 +7,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::run::probes::PoreEos;
 use quicksand_coupling::{CoupledSystem, FluidGravity};
 use quicksand_lbm::boundary::BodyMotion;
-use quicksand_lbm::lattice::CS2;
-use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
 use quicksand_lbm::{Lattice, Real};
 
@@ -35,7 +34,6 @@ use crate::output::{figures, write_atomic, SERIES_DIR, VTK_DIR};
 pub(crate) struct Plan {
     pub d: Derived,
     pub units: Units,
-    pub pot: Potential,
     pub motion: BaseMotion,
     pub n_level: f64,
     /// LBM time step, model s.
@@ -51,7 +49,8 @@ pub(crate) struct Plan {
     pub threshold: f64,
     /// Top lattice layer of the deposit (bounds the total saturation).
     pub k_surface: usize,
-    pub g: f64,
+    /// The pore fluid's equation of state (probes' pressure).
+    pub eos: PoreEos,
 }
 
 impl Plan {
@@ -64,7 +63,6 @@ impl Plan {
         let positive = |s: f64| (s > 0.0).then(|| every(s));
         let nz = cfg.domain.nodes[2];
         Ok(Plan {
-            pot: derived::potential(cfg),
             motion: derived::base_motion(cfg)?,
             n_level,
             dt,
@@ -81,15 +79,10 @@ impl Plan {
             },
             threshold: 0.5 * (st.fs.rho_liquid + st.fs.rho_vapor),
             k_surface: st.surface_lu.floor() as usize,
-            g: cfg.multiphase.g,
+            eos: setup::pore_eos(cfg),
             units,
             d,
         })
-    }
-
-    /// Lattice pressure of density `r` (Shan–Chen equation of state).
-    fn pressure(&self, r: f64) -> f64 {
-        CS2 * r + 0.5 * self.g * CS2 * self.pot.psi(r, self.g).powi(2)
     }
 
     fn time_proto_s(&self, step: u64) -> f64 {
@@ -379,8 +372,7 @@ fn set_up<L: Lattice, T: Real>(
     let grid = sys.fluid.grid();
     let threshold = 0.5 * (fs.rho_liquid + fs.rho_vapor);
     let k_surface = surface_lu.floor() as usize;
-    let g = cfg.multiphase.g;
-    let pressure_of = |r: f64| CS2 * r + 0.5 * g * CS2 * pot.psi(r, g).powi(2);
+    let eos = setup::pore_eos(cfg);
     let (owner, rho) = (sys.fluid.owner(), sys.fluid.density());
     let s_start = saturation(owner, rho, grid, 1, k_surface, threshold).0;
 
@@ -397,7 +389,7 @@ fn set_up<L: Lattice, T: Real>(
             sl.k0,
             sl.k1,
             threshold,
-            pressure_of,
+            eos.at(&sys.fluid),
             &units,
         );
         sl.sigma_v0_pa = quicksand_dem::measure::stress::slab_stress(&sys.dem, sl.z0, sl.z1)[2][2];
@@ -524,7 +516,7 @@ fn shake<L: Lattice, T: Real>(
                         ses.out,
                         sys,
                         &plan.units,
-                        |r| plan.pressure(r),
+                        plan.eos.at(&sys.fluid),
                         plan.threshold,
                         step,
                         t_proto,
@@ -593,7 +585,7 @@ fn record<L: Lattice, T: Real>(
                 sl.k0,
                 sl.k1,
                 threshold,
-                |r| plan.pressure(r),
+                plan.eos.at(&sys.fluid),
                 &plan.units,
             );
             let s = saturation(owner, rho, grid, sl.k0, sl.k1, threshold).0;
@@ -789,6 +781,13 @@ fn finish<L: Lattice, T: Real>(
         "fluid_state": st.fs,
         "derived": plan.d,
         "bubbles": st.bubbles.iter().map(|(c, r)| serde_json::json!({"center_lu": c, "radius_lu": r})).collect::<Vec<_>>(),
+        "bubble_kind": cfg.bubbles.kind,
+        // With gas: G_wg and the gas mass at the end (lattice units; covered nodes take
+        // theirs with them, refilled ones get the local composition).
+        "gas": sys.fluid.params().shan_chen.and_then(|s| s.gas).map(|g| serde_json::json!({
+            "g_wg": g.g_wg,
+            "mass_end_lu": sys.fluid.gas_mass(),
+        })),
         "saturation": {"target": cfg.bubbles.target_saturation, "placed": st.s_placed, "start_of_shaking": st.s_start, "end": st.s_total},
         "mass_drift": st.mass_drift,
         "warnings": warnings,

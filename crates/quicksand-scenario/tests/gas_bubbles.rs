@@ -1,0 +1,76 @@
+//! `bubbles.kind = "gas"`: the scenarios' bubbles filled with a non-condensable gas (the
+//! two-component fluid inside the coupled solver, docs/gas_component_plan.md step 3).
+//! - A tiny desaturated run with gas bubbles finishes, desaturated, and a run stopped
+//!   after 3 shaking steps and resumed writes the same series and VTK files as the
+//!   uninterrupted one (the checkpoint carries the gas populations).
+//! - The keys it needs are checked, each error naming its key.
+
+mod common;
+
+use common::{assert_same_outputs, tiny, tmp_dir};
+use quicksand_scenario::config::Config;
+use quicksand_scenario::run::{self, Control, RunError};
+
+fn tiny_gas() -> Config {
+    let mut cfg = tiny();
+    cfg.name = "tiny-gas".into();
+    cfg.bubbles.target_saturation = 0.85;
+    cfg.bubbles.diameter_nodes = 10.0;
+    cfg.bubbles.kind = "gas".into();
+    cfg.bubbles.top_pressure = "coexistence".into();
+    cfg.multiphase.wetting = "neutral".into();
+    cfg
+}
+
+#[test]
+fn a_gas_run_finishes_desaturated_and_resumes_bit_for_bit() {
+    let cfg = tiny_gas();
+    cfg.validate().expect("a valid tiny gas scenario");
+    let whole = tmp_dir("gas-whole");
+    let s = run::run(&cfg, &whole, &mut |_| {}).expect("the tiny gas run finishes");
+    assert!(s.bubbles > 0, "{s:?}");
+    // Placed to the target (the last bubble shrunk by bisection), then a few steps.
+    assert!((s.achieved_saturation - 0.85).abs() < 0.01, "{s:?}");
+    assert!(s.final_saturation < 0.95, "the gas is still there: {s:?}");
+    let run_json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("run.json")).unwrap()).unwrap();
+    assert!(
+        run_json.to_string().contains("gas"),
+        "run.json records the gas"
+    );
+
+    let part = tmp_dir("gas-part");
+    let stop = Control {
+        stop: None,
+        stop_after_steps: Some(3),
+    };
+    let r = run::run_with_control(&cfg, &part, &mut |_| {}, &stop);
+    assert!(
+        matches!(r, Err(RunError::Interrupted { step: 3, .. })),
+        "{r:?}"
+    );
+    run::resume(&part, &mut |_| {}, &Control::default()).expect("the resumed gas run finishes");
+    assert_same_outputs(&whole, &part);
+    let _ = std::fs::remove_dir_all(&whole);
+    let _ = std::fs::remove_dir_all(&part);
+}
+
+#[test]
+fn gas_keys_name_themselves() {
+    let err = |c: &Config| c.validate().unwrap_err().to_string();
+    let mut c = tiny_gas();
+    c.bubbles.kind = "air".into();
+    assert!(err(&c).contains("bubbles.kind"), "{}", err(&c));
+    let mut c = tiny_gas();
+    c.multiphase.wetting = "liquid".into();
+    assert!(err(&c).contains("multiphase.wetting"), "{}", err(&c));
+    let mut c = tiny_gas();
+    c.bubbles.top_pressure = "laplace".into();
+    assert!(err(&c).contains("bubbles.top_pressure"), "{}", err(&c));
+    let mut c = tiny_gas();
+    c.fluid.forcing = "shift".into();
+    assert!(err(&c).contains("fluid.forcing"), "{}", err(&c));
+    let mut c = tiny_gas();
+    c.bubbles.gas_repulsion = 9.0;
+    assert!(err(&c).contains("bubbles.gas_repulsion"), "{}", err(&c));
+}
