@@ -350,7 +350,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         self.prepared = false;
     }
 
-    /// Density at each node from the last `step_with_moments` (or initialisation).
+    /// Density at each node from the last `step_with_moments` (or initialisation); with a
+    /// gas component the water's, from the last staging (every step).
     pub fn density(&self) -> &[f64] {
         &self.rho
     }
@@ -361,7 +362,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     }
 
     /// Fluid pressure for density ρ: the non-ideal EOS p = c_s² ρ + (G c_s²/2) ψ² with
-    /// Shan–Chen, c_s² ρ otherwise (lattice units).
+    /// Shan–Chen, c_s² ρ otherwise (lattice units). With a gas component this is the
+    /// water's part alone (`binary::BinaryParams::pressure` adds the gas's).
     pub fn pressure_of(&self, rho: f64) -> f64 {
         match &self.params.shan_chen {
             Some(sc) => {
@@ -372,7 +374,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         }
     }
 
-    /// Total mass Σ f over fluid nodes (f64 accumulation, in a fixed order).
+    /// Total mass Σ f over fluid nodes (f64 accumulation, in a fixed order): the water's
+    /// with a gas component ([`Fluid::gas_mass`] for the gas).
     pub fn total_mass(&self) -> f64 {
         let n = self.grid.n();
         let mut m = 0.0;
