@@ -220,7 +220,8 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
     }
 
     /// Makes node `id` a static solid (halfway bounce-back for both components, neutral
-    /// wetting: its ψ_w and ρ_g are the means of its fluid neighbours', so it exerts no
+    /// wetting: its ψ_w and ρ_g are the w-weighted means of its fluid neighbours'
+    /// (`stream_collide::psi_virtual_walls`, as the coupled solver's), so it exerts no
     /// Shan–Chen force of its own). Its populations are discarded.
     pub fn set_solid(&mut self, id: usize) {
         if self.flags[id] == SOLID {

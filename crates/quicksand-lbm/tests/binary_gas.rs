@@ -267,8 +267,9 @@ fn flat_interface_balances_pressure_and_dissolves_gas_per_henry() {
 
 /// Neutral wetting with both components: a gas bubble placed as a hemisphere on the floor
 /// (32² × 24 column, top face at p0) settles as a hemisphere, height/base radius = 1 for
-/// a 90° contact angle (a spherical cap has h/a = tan(θ/2)). Measured 0.989 after 2000
-/// steps (θ = 89.4°; height 12.33, base radius 12.46 at z = 1). With the floor's
+/// a 90° contact angle (a spherical cap has h/a = tan(θ/2)). Measured 0.991 after 2000
+/// steps (θ = 89.5°; height 12.33, base radius 12.44 at z = 1; 0.989 with the plain
+/// rather than the w-weighted mean of the neighbours, before session 13). With the floor's
 /// neutral value averaged across the periodic z seam (the top layer's liquid counted) it
 /// is 2.10 here (1.73 without the top face): a water-wetting floor. Tolerance 0.1 in h/a, ±6°, as the
 /// single-component case's half node (`neutral_wetting.rs`).
