@@ -324,21 +324,6 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
         self.steps += 1;
     }
 
-    /// Per direction i, for the row (y, z): the first node of the row its nodes pull
-    /// population i from, and the first node of the row of their neighbours x + e_i.
-    #[inline(always)]
-    fn row_tables(&self, y: usize, z: usize) -> ([usize; Q_MAX], [usize; Q_MAX]) {
-        let g = self.grid;
-        let mut src = [0; Q_MAX];
-        let mut nbr = [0; Q_MAX];
-        for i in 0..L::Q {
-            let e = L::E[i];
-            src[i] = g.idx(0, Grid::wrap(y, -e[1], g.ny), Grid::wrap(z, -e[2], g.nz));
-            nbr[i] = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
-        }
-        (src, nbr)
-    }
-
     /// Population i of component σ that the nodes of the row starting at node `first`
     /// pull, into `out` (nx values, in x order): the source row `src` shifted by e_i,x
     /// periodically — one contiguous run per direction, so the passes read each
@@ -364,37 +349,26 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
     /// neutral values of their fluid neighbours.
     fn density_pass(&mut self) {
         let g = self.grid;
-        let nxy = g.nx * g.ny;
         // The fields are overwritten row by row; their buffers are reused.
         let [mut rho_w, mut rho_g] = std::mem::take(&mut self.rho);
         let mut psi = std::mem::take(&mut self.psi_w);
         let this = &*self;
-        let kernel = this.kernel();
-        rho_w
-            .par_chunks_mut(nxy)
-            .zip(rho_g.par_chunks_mut(nxy))
-            .zip(psi.par_chunks_mut(nxy))
-            .enumerate()
-            .for_each(|(z, ((rw, rg), ps))| {
-                let nx = g.nx;
-                let mut buf = vec![0.0; nx];
-                for y in 0..g.ny {
-                    let (src, _) = this.row_tables(y, z);
-                    let first = g.idx(0, y, z);
-                    let k = nx * y;
-                    let mut pull = |s: usize, i: usize, out: &mut [f64]| {
-                        this.pull_row(s, src[i], i, first, out)
-                    };
-                    let row = [&mut rw[k..k + nx], &mut rg[k..k + nx], &mut ps[k..k + nx]];
-                    let flags = this.row_solid[first / nx].then(|| &this.flags[first..first + nx]);
-                    row_densities::<L>(&kernel, &mut pull, row, flags, &mut buf);
-                }
-            });
-        // Neutral wetting for both interaction potentials (the floor's value from its
-        // upper side only: z is not periodic with a floor).
-        let walled = self.params.bottom_wall;
-        psi_virtual_walls::<L>(&g, &self.flags, &mut psi, 0.0, walled);
-        psi_virtual_walls::<L>(&g, &self.flags, &mut rho_g, 0.0, walled);
+        let row_pull = |y: usize, z: usize| {
+            let (src, _) = row_tables::<L>(&g, y, z);
+            let first = g.idx(0, y, z);
+            move |s: usize, i: usize, out: &mut [f64]| this.pull_row(s, src[i], i, first, out)
+        };
+        // The floor's neutral values from its upper side only: z is not periodic with a
+        // floor.
+        densities::<L, _>(
+            &g,
+            &this.kernel(),
+            (&this.flags, &this.row_solid),
+            [&mut rho_w, &mut rho_g],
+            &mut psi,
+            this.params.bottom_wall,
+            row_pull,
+        );
         self.rho = [rho_w, rho_g];
         self.psi_w = psi;
     }
@@ -429,7 +403,7 @@ impl<L: Lattice, T: Real> BinaryFluid<L, T> {
             let nx = g.nx;
             let mut row = RowScratch::new(L::Q, nx);
             for y in 0..g.ny {
-                let (src, nbr) = this.row_tables(y, z);
+                let (src, nbr) = row_tables::<L>(&g, y, z);
                 let first = g.idx(0, y, z);
                 let mut pull =
                     |s: usize, i: usize, out: &mut [f64]| this.pull_row(s, src[i], i, first, out);
@@ -457,6 +431,62 @@ pub(crate) struct Kernel {
 pub(crate) struct Fields<'a> {
     pub psi_w: &'a [f64],
     pub rho: [&'a [f64]; 2],
+}
+
+/// Per direction i, for the row (y, z): the first node of the row its nodes pull
+/// population i from, and the first node of the row of their neighbours x + e_i.
+#[inline(always)]
+pub(crate) fn row_tables<L: Lattice>(
+    g: &Grid,
+    y: usize,
+    z: usize,
+) -> ([usize; Q_MAX], [usize; Q_MAX]) {
+    let mut src = [0; Q_MAX];
+    let mut nbr = [0; Q_MAX];
+    for i in 0..L::Q {
+        let e = L::E[i];
+        src[i] = g.idx(0, Grid::wrap(y, -e[1], g.ny), Grid::wrap(z, -e[2], g.nz));
+        nbr[i] = g.idx(0, Grid::wrap(y, e[1], g.ny), Grid::wrap(z, e[2], g.nz));
+    }
+    (src, nbr)
+}
+
+/// The density pass of both two-component solvers: ρ_w, ρ_g and ψ_w (`rho`, `psi`) of
+/// every fluid node from the populations it pulls (`row_pull(y, z)`: the pull of row
+/// (y, z), as [`row_densities`] takes it), plane-parallel; then the solids (`flags` per
+/// node, and per row whether it has any) take the neutral values of both interaction
+/// potentials ([`psi_virtual_walls`]; `walled`: z is not periodic, a floor's values come
+/// from its upper side).
+pub(crate) fn densities<L: Lattice, P>(
+    g: &Grid,
+    kernel: &Kernel,
+    (flags, row_flagged): (&[u8], &[bool]),
+    rho: [&mut [f64]; 2],
+    psi: &mut [f64],
+    walled: bool,
+    row_pull: impl Fn(usize, usize) -> P + Sync,
+) where
+    P: FnMut(usize, usize, &mut [f64]),
+{
+    let nxy = g.nx * g.ny;
+    let [rw, rg] = rho;
+    rw.par_chunks_mut(nxy)
+        .zip(rg.par_chunks_mut(nxy))
+        .zip(psi.par_chunks_mut(nxy))
+        .enumerate()
+        .for_each(|(z, ((rw, rg), ps))| {
+            let nx = g.nx;
+            let mut buf = vec![0.0; nx];
+            for y in 0..g.ny {
+                let first = g.idx(0, y, z);
+                let k = nx * y;
+                let row = [&mut rw[k..k + nx], &mut rg[k..k + nx], &mut ps[k..k + nx]];
+                let solids = row_flagged[g.row(y, z)].then(|| &flags[first..first + nx]);
+                row_densities::<L>(kernel, &mut row_pull(y, z), row, solids, &mut buf);
+            }
+        });
+    psi_virtual_walls::<L>(g, flags, psi, 0.0, walled);
+    psi_virtual_walls::<L>(g, flags, rg, 0.0, walled);
 }
 
 /// ρ_w, ρ_g and ψ_w (`row`, in that order) of one row's nodes from the populations they

@@ -377,12 +377,17 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// Total mass Σ f over fluid nodes (f64 accumulation, in a fixed order): the water's
     /// with a gas component ([`Fluid::gas_mass`] for the gas).
     pub fn total_mass(&self) -> f64 {
+        self.mass_of(&self.f)
+    }
+
+    /// Σ of a population set `f` (i n + node) over the fluid nodes.
+    fn mass_of(&self, f: &[T]) -> f64 {
         let n = self.grid.n();
         let mut m = 0.0;
         for id in 0..n {
             if self.owner[id] == FLUID {
                 for i in 0..L::Q {
-                    m += self.f[i * n + id].to_f64();
+                    m += f[i * n + id].to_f64();
                 }
             }
         }

@@ -32,7 +32,7 @@ use crate::equilibrium::feq;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{psi_virtual_walls, Pops, SyncPtr};
+use crate::stream_collide::{Pops, SyncPtr};
 
 /// The gas component of a Shan–Chen fluid ([`crate::ShanChen::gas`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,19 +136,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Total gas mass Σ f_g over fluid nodes (0 without gas).
     pub fn gas_mass(&self) -> f64 {
-        let Some(gas) = self.gas.as_ref() else {
-            return 0.0;
-        };
-        let n = self.grid.n();
-        let mut m = 0.0;
-        for id in 0..n {
-            if self.owner[id] == FLUID {
-                for i in 0..L::Q {
-                    m += gas.f[i * n + id].to_f64();
-                }
-            }
-        }
-        m
+        self.gas.as_ref().map_or(0.0, |g| self.mass_of(&g.f))
     }
 
     /// [`Fluid::prepare_with`]'s staging with gas: both sets staged (the hook sees the
@@ -186,20 +174,27 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         ));
         self.staging_busy_s += water.busy_s() + gas_st.busy_s();
         let kernel = self.params.gas_kernel().expect("gas parameters");
-        densities::<L, T>(
-            &self.grid,
+        let (grid, f, fg) = (self.grid, &self.f, &gas.f);
+        let row_pull = |y: usize, z: usize| {
+            let rows = source_rows::<L>(&grid, y, z);
+            let nx = grid.nx;
+            move |s: usize, i: usize, out: &mut [f64]| {
+                let f = if s == 0 { f } else { fg };
+                binary::shifted(&f[rows[i]..rows[i] + nx], -L::E[i][0], out)
+            }
+        };
+        // Plain pulls (the bounce-back is staged in the solid slots); z is not periodic
+        // under a top face: the floor's neutral values come from its upper side (the seam
+        // fix of `crate::binary`).
+        binary::densities::<L, _>(
+            &grid,
             &kernel,
-            [&self.f, &gas.f],
-            &self.flags,
-            &self.row_flagged,
+            (&self.flags, &self.row_flagged),
             [&mut self.rho, &mut gas.rho],
             &mut self.psi,
+            self.params.top_density.is_some(),
+            row_pull,
         );
-        // z is not periodic under a top face: the floor's neutral values come from its
-        // upper side (the seam fix of `crate::binary`).
-        let walled = self.params.top_density.is_some();
-        psi_virtual_walls::<L>(&self.grid, &self.flags, &mut self.psi, 0.0, walled);
-        psi_virtual_walls::<L>(&self.grid, &self.flags, &mut gas.rho, 0.0, walled);
         planes
     }
 
@@ -228,7 +223,6 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         (0..grid.nz).into_par_iter().for_each(|z| {
             let nx = grid.nx;
             let mut row = RowScratch::new(L::Q, nx);
-            let mut nbr = [0usize; Q_MAX];
             for y in 0..grid.ny {
                 let flagged = row_flagged[grid.row(y, z)];
                 if restage && flagged {
@@ -241,14 +235,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                     }
                 }
                 let rows = source_rows::<L>(&grid, y, z);
-                for (i, nb) in nbr.iter_mut().enumerate().take(L::Q) {
-                    let e = L::E[i];
-                    *nb = grid.idx(
-                        0,
-                        Grid::wrap(y, e[1], grid.ny),
-                        Grid::wrap(z, e[2], grid.nz),
-                    );
-                }
+                let (_, nbr) = binary::row_tables::<L>(&grid, y, z);
                 let first = grid.idx(0, y, z);
                 let mut pull = |s: usize, i: usize, out: &mut [f64]| {
                     // SAFETY: the source row of direction i is pulled by this row alone.
@@ -274,39 +261,4 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         }
         std::mem::swap(&mut gas.f, &mut gas.f_next);
     }
-}
-
-/// ρ_w, ψ_w and ρ_g of every fluid node from the populations `f` (water, gas) it pulls
-/// (plainly: the bounce-back is staged in the solid slots); solids get zeros.
-fn densities<L: Lattice, T: Real>(
-    grid: &Grid,
-    kernel: &Kernel,
-    f: [&[T]; 2],
-    flags: &[u8],
-    row_flagged: &[bool],
-    rho: [&mut [f64]; 2],
-    psi: &mut [f64],
-) {
-    let g = *grid;
-    let nxy = g.nx * g.ny;
-    let [rw, rg] = rho;
-    rw.par_chunks_mut(nxy)
-        .zip(rg.par_chunks_mut(nxy))
-        .zip(psi.par_chunks_mut(nxy))
-        .enumerate()
-        .for_each(|(z, ((rw, rg), ps))| {
-            let nx = g.nx;
-            let mut buf = vec![0.0; nx];
-            for y in 0..g.ny {
-                let rows = source_rows::<L>(&g, y, z);
-                let first = g.idx(0, y, z);
-                let k = nx * y;
-                let mut pull = |s: usize, i: usize, out: &mut [f64]| {
-                    binary::shifted(&f[s][rows[i]..rows[i] + nx], -L::E[i][0], out)
-                };
-                let row = [&mut rw[k..k + nx], &mut rg[k..k + nx], &mut ps[k..k + nx]];
-                let solids = row_flagged[g.row(y, z)].then(|| &flags[first..first + nx]);
-                binary::row_densities::<L>(kernel, &mut pull, row, solids, &mut buf);
-            }
-        });
 }
