@@ -55,12 +55,20 @@ fn a_bubble_taller_than_the_fluid_column_is_refused() {
 
 #[test]
 fn bubbles_under_the_papers_60_nodes_get_a_warning() {
-    let w = bubble_warnings(&builtin::demo(0.92));
+    // The paper's limit is its vapour bubbles'.
+    let mut vapour = builtin::demo(0.92);
+    vapour.bubbles.kind = "vapour".into();
+    let w = bubble_warnings(&vapour);
     assert!(
         w.iter()
             .any(|w| w.contains("= 30 is below the 60 nodes") && w.contains("stable")),
         "{w:?}"
     );
+    // A gas bubble is held by its gas: no warning.
+    let mut gas = vapour.clone();
+    gas.bubbles.kind = "gas".into();
+    gas.bubbles.top_pressure = "compressed".into();
+    assert_eq!(bubble_warnings(&gas), Vec::<String>::new());
     // The paper's own scenario (60 nodes, 103 × 103 × 480) passes without one.
     assert_eq!(
         bubble_warnings(&builtin::scenario("paper-s92").unwrap()),

@@ -73,4 +73,56 @@ fn gas_keys_name_themselves() {
     let mut c = tiny_gas();
     c.bubbles.gas_repulsion = 9.0;
     assert!(err(&c).contains("bubbles.gas_repulsion"), "{}", err(&c));
+    for dp in [-0.01, 0.08, f64::NAN] {
+        let mut c = tiny_gas();
+        c.bubbles.top_pressure = "compressed".into();
+        c.bubbles.top_overpressure_lu = dp;
+        assert!(
+            err(&c).contains("bubbles.top_overpressure_lu"),
+            "{}",
+            err(&c)
+        );
+    }
+}
+
+/// With `bubbles.depths_m_prototype` given, one bubble at each depth, all of one radius
+/// (the paper's §2.5), placed to the target by bisection; bubbles too small for the
+/// target are refused, naming the key, before anything is written.
+#[test]
+fn explicit_depths_get_one_bubble_each_of_one_radius() {
+    let mut cfg = tiny_gas();
+    cfg.bubbles.top_pressure = "compressed".into();
+    cfg.bubbles.target_saturation = 0.9;
+    cfg.bubbles.depths_m_prototype = vec![0.2, 0.35];
+    cfg.run.duration_s = Some(0.002);
+    let dir = tmp_dir("gas-depths");
+    let s = run::run(&cfg, &dir, &mut |_| {}).expect("the tiny run finishes");
+    let run_json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let radii: Vec<f64> = run_json["bubbles"]
+        .as_array()
+        .expect("run.json lists the bubbles")
+        .iter()
+        .map(|b| b["radius_lu"].as_f64().unwrap())
+        .collect();
+    assert_eq!(radii.len(), 2, "{run_json}");
+    assert_eq!(radii[0], radii[1], "one radius for all: {radii:?}");
+    assert!(
+        radii[0] <= 5.0,
+        "at most the configured diameter's half: {radii:?}"
+    );
+    // The bisection (30 halvings of the radius) lands S on the target to within a node
+    // shell's share of the pore space, ~1/(pore nodes) per node.
+    assert!((s.achieved_saturation - 0.9).abs() < 0.01, "{s:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    cfg.bubbles.diameter_nodes = 4.0;
+    cfg.bubbles.target_saturation = 0.5;
+    let dir = tmp_dir("gas-depths-small");
+    let e = run::run(&cfg, &dir, &mut |_| {}).unwrap_err().to_string();
+    assert!(
+        e.contains("bubbles.target_saturation") && e.contains("bubbles.diameter_nodes"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,6 +15,11 @@ fn tiny(s: f64) -> Config {
     c.domain.nodes = [16, 16, 40];
     c.domain.dx_m = 0.0012;
     c.grains.count = 30;
+    // The study's machinery on the cheap vapour bubbles (the demo's gas needs bubbles
+    // of ≥ 10 nodes: its tiny run is tests/gas_bubbles.rs).
+    c.bubbles.kind = "vapour".into();
+    c.bubbles.top_pressure = "laplace".into();
+    c.bubbles.depths_m_prototype = Vec::new();
     c.bubbles.diameter_nodes = 8.0;
     c.probes.depths_m_prototype = vec![0.1, 0.25];
     c.run.duration_s = Some(0.04);

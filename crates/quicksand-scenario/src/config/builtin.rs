@@ -134,6 +134,7 @@ pub fn paper(s: f64) -> Config {
             diameter_nodes: 60.0,
             depths_m_prototype: Vec::new(),
             top_pressure: "laplace".into(),
+            top_overpressure_lu: 0.02,
             kind: "vapour".into(),
             gas_repulsion: 5.0,
             gas_surface_tension_lu: 0.1,
@@ -205,6 +206,13 @@ pub fn demo(s: f64) -> Config {
     c.fluid.tau = 0.79;
     c.multiphase.wetting = "neutral".into();
     c.bubbles.diameter_nodes = 30.0;
+    // Gas bubbles (a non-condensable second component) in a liquid held above its vapour
+    // pressure, one at each probe depth as the paper's Fig. 6, all of one size; the
+    // saturated member has the same compressed liquid (docs/gas_component_plan.md,
+    // session 14).
+    c.bubbles.kind = "gas".into();
+    c.bubbles.top_pressure = "compressed".into();
+    c.bubbles.depths_m_prototype = vec![0.6, 1.5, 2.4];
     c.motion.ramp_up_s_prototype = 1.0;
     c.motion.hold_s_prototype = 3.0;
     c.motion.ramp_down_s_prototype = 1.0;

@@ -263,7 +263,8 @@ pub fn derive(cfg: &Config) -> Result<Derived, ConfigError> {
                  {POROSITY_ESTIMATE}): the bubbles are cut at its surface"
             ));
         }
-        if dia < PAPER_BUBBLE_MIN_NODES {
+        // The paper's limit is its vapour bubbles'; a gas bubble is held by its gas.
+        if dia < PAPER_BUBBLE_MIN_NODES && cfg.bubbles.kind == "vapour" {
             warnings.push(format!(
                 "bubbles.diameter_nodes = {dia} is below the {PAPER_BUBBLE_MIN_NODES} nodes the paper found a \
                  bubble needs to stay stable at its resolution: smaller ones may condense or grow before \
@@ -273,8 +274,23 @@ pub fn derive(cfg: &Config) -> Result<Derived, ConfigError> {
     }
 
     // Fluid stiffness against the skeleton (SPEC §9).
-    let dpdrho = pot.dp_drho(co.rho_liquid, g);
-    let k_f = units.pressure_to_pa(co.rho_liquid * dpdrho);
+    // At the liquid's density under the top face: coexistence's, or compressed above it.
+    let rho_l = match cfg.bubbles.top_pressure.as_str() {
+        "compressed" => {
+            let dp = cfg.bubbles.top_overpressure_lu;
+            liquid_density_at(&pot, g, co.rho_liquid, dp).ok_or_else(|| {
+                invalid(
+                    "bubbles.top_overpressure_lu",
+                    dp,
+                    "a pressure the liquid branch reaches",
+                    "Newton on the liquid branch did not converge",
+                )
+            })?
+        }
+        _ => co.rho_liquid,
+    };
+    let dpdrho = pot.dp_drho(rho_l, g);
+    let k_f = units.pressure_to_pa(rho_l * dpdrho);
     let k_sk = cfg.contact.kn_n_m / d_mean;
     let b_est = 1.0 / (1.0 + 0.41 * k_sk / k_f);
     if b_est < 0.5 {
@@ -307,4 +323,24 @@ pub fn derive(cfg: &Config) -> Result<Derived, ConfigError> {
         pressure_scale_pa: units.pressure_scale_pa(),
         warnings,
     })
+}
+
+/// The liquid density whose bulk pressure ([`Potential::pressure`]) is p(ρ_l) + `dp`
+/// (Newton's method from ρ_l on the liquid branch); None when `dp` would take the liquid
+/// past its spinodal.
+pub(crate) fn liquid_density_at(pot: &Potential, g: f64, rho_l: f64, dp: f64) -> Option<f64> {
+    let target = pot.pressure(rho_l, g) + dp;
+    let mut r = rho_l;
+    for _ in 0..50 {
+        let slope = pot.dp_drho(r, g);
+        if slope.is_nan() || slope <= 0.0 {
+            break;
+        }
+        let step = (pot.pressure(r, g) - target) / slope;
+        r -= step;
+        if step.abs() < 1e-14 * r {
+            return Some(r);
+        }
+    }
+    None
 }

@@ -182,8 +182,15 @@ pub struct Bubbles {
     /// (default) — the liquid pressure a vapour bubble of `diameter_nodes` is in
     /// equilibrium with, p_coex − 2σ/R · ρ_l/(ρ_l − ρ_v) (Young–Laplace with the vapour
     /// pressure's own shift, Gibbs–Thomson); `coexistence` — the flat interface's
-    /// pressure, at which every bubble condenses (SPEC §9).
+    /// pressure, at which every bubble condenses (SPEC §9); `compressed` — the flat
+    /// interface's pressure raised by `top_overpressure_lu`, also without bubbles (the
+    /// liquid stands above its vapour pressure as real pore water does, ~40× at 1 atm and
+    /// 20 °C, so the water's vapour condenses and a gas bubble is held by its gas alone).
     pub top_pressure: String,
+    /// The top face's liquid pressure above the flat-interface coexistence with
+    /// `top_pressure = "compressed"`, lattice units (0.02: p_l ≈ 1.7 p_coex for the paper's
+    /// water, `docs/gas_component_plan.md`).
+    pub top_overpressure_lu: f64,
     /// What the bubbles hold: `vapour` — the liquid's own vapour (single-component
     /// Shan–Chen; a vapour bubble has no stable size at a constant-pressure top) |
     /// `gas` — a non-condensable ideal gas as a second component
@@ -538,8 +545,15 @@ impl Config {
         one_of(
             "bubbles.top_pressure",
             &b.top_pressure,
-            &["laplace", "coexistence"],
+            &["laplace", "coexistence", "compressed"],
             "pressure of the top face's reservoir with bubbles",
+        )?;
+        within(
+            "bubbles.top_overpressure_lu",
+            b.top_overpressure_lu,
+            0.0,
+            0.05,
+            "lattice pressure above coexistence; beyond 0.05 a gas bubble's density leaves the model's range",
         )?;
         one_of(
             "bubbles.kind",
@@ -569,11 +583,11 @@ impl Config {
                 "the two-component model's solids take their neighbours' ψ_w and ρ_g",
             ));
         }
-        if b.kind == "gas" && b.top_pressure != "coexistence" {
+        if b.kind == "gas" && b.top_pressure == "laplace" {
             return Err(invalid(
                 "bubbles.top_pressure",
                 &b.top_pressure,
-                "coexistence with bubbles.kind = \"gas\"",
+                "coexistence or compressed with bubbles.kind = \"gas\"",
                 "a gas bubble needs no reduced liquid pressure; below coexistence the liquid is metastable and cavitates",
             ));
         }

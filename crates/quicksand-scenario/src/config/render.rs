@@ -120,7 +120,11 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
     ),
     (
         "bubbles.top_pressure",
-        "top face's liquid pressure with bubbles: laplace (in equilibrium with a bubble of diameter_nodes) | coexistence (flat interface; bubbles condense)",
+        "top face's liquid pressure with bubbles: laplace (in equilibrium with a bubble of diameter_nodes) | coexistence (flat interface; bubbles condense) | compressed (coexistence + top_overpressure_lu, with or without bubbles; the water's vapour condenses, gas bubbles hold)",
+    ),
+    (
+        "bubbles.top_overpressure_lu",
+        "liquid pressure above coexistence with top_pressure = compressed, lattice units (0 to 0.05)",
     ),
     (
         "bubbles.kind",

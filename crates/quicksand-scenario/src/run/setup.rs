@@ -101,6 +101,8 @@ pub(crate) fn fluid_state<L: Lattice>(
             0.5 * b.diameter_nodes,
         );
         liquid_density_at(&pot, g, slab.rho_liquid, shift)?
+    } else if b.top_pressure == "compressed" {
+        liquid_density_at(&pot, g, slab.rho_liquid, b.top_overpressure_lu)?
     } else {
         slab.rho_liquid
     };
@@ -121,33 +123,20 @@ pub(crate) fn laplace_liquid_shift(rho_l: f64, rho_v: f64, sigma: f64, r: f64) -
     -2.0 * sigma / r * rho_l / (rho_l - rho_v)
 }
 
-/// The liquid density whose bulk pressure ([`Potential::pressure`]) is p(ρ_l) + `dp`
-/// (Newton's method from ρ_l on the liquid branch); an error when `dp` would take the
-/// liquid past its spinodal.
+/// [`crate::config::derived::liquid_density_at`], or the error naming the key.
 pub(crate) fn liquid_density_at(
     pot: &Potential,
     g: f64,
     rho_l: f64,
     dp: f64,
 ) -> Result<f64, RunError> {
-    let target = pot.pressure(rho_l, g) + dp;
-    let mut r = rho_l;
-    for _ in 0..50 {
-        let slope = pot.dp_drho(r, g);
-        if slope.is_nan() || slope <= 0.0 {
-            break;
-        }
-        let step = (pot.pressure(r, g) - target) / slope;
-        r -= step;
-        if step.abs() < 1e-14 * r {
-            return Ok(r);
-        }
-    }
-    Err(RunError::Setup(format!(
-        "bubbles.top_pressure = \"laplace\": no liquid density has the pressure of a bubble of \
-         bubbles.diameter_nodes (shift {dp:.3e} lattice units from coexistence): choose larger \
-         bubbles or top_pressure = \"coexistence\""
-    )))
+    crate::config::derived::liquid_density_at(pot, g, rho_l, dp).ok_or_else(|| {
+        RunError::Setup(format!(
+            "bubbles.top_pressure: no liquid density has the pressure {dp:+.3e} lattice units from \
+             coexistence (\"laplace\": choose larger bubbles.diameter_nodes; \"compressed\": a \
+             smaller bubbles.top_overpressure_lu), or top_pressure = \"coexistence\""
+        ))
+    })
 }
 
 /// Pluviates the deposit and rebuilds its solver at the run's time step and contact law;
@@ -310,7 +299,15 @@ pub(crate) fn coupled<L: Lattice, T: Real>(
         CouplingParams {
             rule,
             fallback_density: fs.rho_liquid,
-            reference_density: Some(fs.rho_liquid),
+            // The uniform fluid whose exchange is subtracted: the liquid as the top face
+            // holds it when compressed — its pressure above coexistence otherwise acts
+            // on the grains' surfaces the lattice leaves open at contacts and the floor
+            // (+4.7 kPa of σ'_v0 at every probe of demo-s100 at 0.02,
+            // docs/gas_component_plan.md session 14); the coexistence liquid otherwise.
+            reference_density: Some(match cfg.bubbles.top_pressure.as_str() {
+                "compressed" => fs.rho_top,
+                _ => fs.rho_liquid,
+            }),
             implicit_drag: cfg.coupling.implicit_drag,
             virtual_mass_coefficient: cfg.coupling.virtual_mass_coefficient,
         },
@@ -429,40 +426,77 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
         }
         v
     };
-    for (b, &dl) in depth_lu.iter().cycle().take(64).enumerate() {
-        if s <= target {
-            break;
-        }
-        // Alternate the lateral position so that bubbles at the same depth do not overlap.
-        let c = [
+    // Alternate the lateral position so that bubbles at the same depth do not overlap.
+    let centre = |b: usize, dl: f64| {
+        [
             grid.nx as f64 * (0.5 + 0.25 * ((b % 2) as f64)),
             grid.ny as f64 * (0.5 + 0.25 * (((b / 2) % 2) as f64)),
             (surface_lu - dl).clamp(r_full.min(surface_lu / 2.0), surface_lu - 1.0),
-        ];
-        let full = nodes_in(c, r_full);
-        let mut trial = rho.clone();
-        for &id in &full {
-            trial[id] = fs.rho_vapor;
-        }
-        let s_full = saturation(&owner, &trial, grid, 1, k_top, threshold).0;
-        let r = if s_full >= target {
-            r_full
-        } else {
-            // Shrink the last bubble so that S lands on the target.
-            let (mut lo, mut hi) = (0.0, r_full);
-            for _ in 0..30 {
-                let mid = 0.5 * (lo + hi);
-                let mut t = rho.clone();
-                for &id in &nodes_in(c, mid) {
-                    t[id] = fs.rho_vapor;
-                }
-                if saturation(&owner, &t, grid, 1, k_top, threshold).0 > target {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
+        ]
+    };
+    // S with vapour in the spheres (c, r) over the present field.
+    let s_with = |spheres: &[([f64; 3], f64)], rho: &[f64]| {
+        let mut t = rho.to_vec();
+        for &(c, r) in spheres {
+            for id in nodes_in(c, r) {
+                t[id] = fs.rho_vapor;
             }
-            hi
+        }
+        saturation(&owner, &t, grid, 1, k_top, threshold).0
+    };
+    // Depths given: one bubble at each, all of one radius (the paper's "one bubble at
+    // selected depth locations to yield the targeted degree of saturation", its §2.5),
+    // found by bisection. Otherwise full bubbles at the spread depths, the last shrunk.
+    let explicit = !cfg.bubbles.depths_m_prototype.is_empty();
+    let common = if explicit {
+        let cs: Vec<[f64; 3]> = (depth_lu.iter().enumerate())
+            .map(|(b, &dl)| centre(b, dl))
+            .collect();
+        let at = |r: f64| s_with(&cs.iter().map(|&c| (c, r)).collect::<Vec<_>>(), &rho);
+        let s_full = at(r_full);
+        if s_full > target {
+            return Err(RunError::Setup(format!(
+                "bubbles.target_saturation = {target}: {} bubble(s) of bubbles.diameter_nodes = {} at \
+                 bubbles.depths_m_prototype reach S = {s_full:.3} only: choose larger bubbles or more depths",
+                cs.len(),
+                cfg.bubbles.diameter_nodes
+            )));
+        }
+        let (mut lo, mut hi) = (0.0, r_full);
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid) > target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(hi)
+    } else {
+        None
+    };
+    let count = if explicit { depth_lu.len() } else { 64 };
+    for (b, &dl) in depth_lu.iter().cycle().take(count).enumerate() {
+        if !explicit && s <= target {
+            break;
+        }
+        let c = centre(b, dl);
+        let r = match common {
+            Some(r) => r,
+            None if s_with(&[(c, r_full)], &rho) >= target => r_full,
+            None => {
+                // Shrink the last bubble so that S lands on the target.
+                let (mut lo, mut hi) = (0.0, r_full);
+                for _ in 0..30 {
+                    let mid = 0.5 * (lo + hi);
+                    if s_with(&[(c, mid)], &rho) > target {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                hi
+            }
         };
         // The inside at the Laplace pressure over the liquid at the centre (a placed
         // bubble's centre is liquid until then; nodes of a grain: the liquid's mean).

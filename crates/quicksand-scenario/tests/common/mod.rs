@@ -17,6 +17,11 @@ pub fn tiny() -> Config {
     let mut c = builtin::demo(1.0);
     c.name = "tiny".into();
     c.fluid.tau = 1.0;
+    // The cheap vapour bubbles when a test desaturates it (the demo's gas needs bubbles
+    // of >= 10 nodes; its tiny runs are tests/gas_bubbles.rs).
+    c.bubbles.kind = "vapour".into();
+    c.bubbles.top_pressure = "laplace".into();
+    c.bubbles.depths_m_prototype = Vec::new();
     c.domain.nodes = [22, 22, 48];
     c.grains.count = 20;
     c.run.equilibration_steps = 5;
