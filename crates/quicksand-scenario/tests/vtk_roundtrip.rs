@@ -184,6 +184,7 @@ fn fluid_vti_parses_back_with_the_same_values() {
         velocity: &velocity,
         phase: &phase,
         solid: &solid,
+        gas_density: None,
     };
     let path = dir.join("fluid_000001.vti");
     write_fluid_vti(&path, &frame).unwrap();
@@ -206,6 +207,21 @@ fn fluid_vti_parses_back_with_the_same_values() {
     assert_eq!(arrays["phase"].attrs["type"], "UInt8");
     assert_eq!(arrays["phase"].bytes, phase);
     assert_eq!(arrays["solid"].bytes, solid);
+    assert!(!arrays.contains_key("gas_density"), "no gas, no gas array");
+    // With a gas component its density is written too.
+    let gas: Vec<f64> = (0..n).map(|i| 0.05 * i as f64).collect();
+    let with_gas = FluidFrame {
+        gas_density: Some(&gas),
+        ..frame
+    };
+    write_fluid_vti(&path, &with_gas).unwrap();
+    let (_, arrays) = parse(&path);
+    assert_eq!(f32s(&arrays["gas_density"]), as32(&gas));
+    let bad = FluidFrame {
+        gas_density: Some(&gas[..n - 1]),
+        ..frame
+    };
+    assert!(write_fluid_vti(&dir.join("bad.vti"), &bad).is_err());
     let bad = FluidFrame {
         dims: [4, 3, 4],
         ..frame

@@ -58,6 +58,9 @@ pub struct FluidFrame<'a> {
     pub phase: &'a [u8],
     /// 1 where the node lies inside a grain or wall, else 0.
     pub solid: &'a [u8],
+    /// Density of the gas component, kg/m³, when the fluid has one (`bubbles.kind =
+    /// "gas"`): written as `gas_density`.
+    pub gas_density: Option<&'a [f64]>,
 }
 
 /// Scalar types of `DataArray`s.
@@ -189,7 +192,8 @@ pub fn write_grains_vtp(path: &Path, frame: &GrainFrame<'_>) -> Result<(), Outpu
 }
 
 /// Writes the fluid of `frame` as VTK ImageData at `path`, point data `density`,
-/// `pressure`, `velocity` (Float32), `phase`, `solid` (UInt8).
+/// `pressure`, `velocity` (Float32), `phase`, `solid` (UInt8), and `gas_density`
+/// (Float32) when the frame has it.
 pub fn write_fluid_vti(path: &Path, frame: &FluidFrame<'_>) -> Result<(), OutputError> {
     let [nx, ny, nz] = frame.dims;
     if nx == 0 || ny == 0 || nz == 0 {
@@ -215,6 +219,9 @@ pub fn write_fluid_vti(path: &Path, frame: &FluidFrame<'_>) -> Result<(), Output
     check_len(path, "velocity", frame.velocity.len(), n)?;
     check_len(path, "phase", frame.phase.len(), n)?;
     check_len(path, "solid", frame.solid.len(), n)?;
+    if let Some(g) = frame.gas_density {
+        check_len(path, "gas_density", g.len(), n)?;
+    }
     let extent = format!("0 {} 0 {} 0 {}", nx - 1, ny - 1, nz - 1);
     let [ox, oy, oz] = frame.origin;
     let [sx, sy, sz] = frame.spacing;
@@ -249,6 +256,9 @@ pub fn write_fluid_vti(path: &Path, frame: &FluidFrame<'_>) -> Result<(), Output
     );
     data_array(&mut xml, ind, "phase", 1, frame.phase.iter().copied());
     data_array(&mut xml, ind, "solid", 1, frame.solid.iter().copied());
+    if let Some(g) = frame.gas_density {
+        data_array(&mut xml, ind, "gas_density", 1, g.iter().map(|&v| v as f32));
+    }
     xml.push_str("      </PointData>\n      <CellData>\n      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n");
     write_atomic(path, xml.as_bytes())
 }

@@ -384,6 +384,10 @@ fn write_vtk<L: Lattice, T: Real>(
         .collect();
     let phase: Vec<u8> = rho.iter().map(|&r| (r > threshold) as u8).collect();
     let solid: Vec<u8> = owner.iter().map(|&o| (o != FLUID) as u8).collect();
+    let gas: Option<Vec<f64>> = sys
+        .fluid
+        .gas_density()
+        .map(|g| g.iter().map(|&r| units.density_to_kg_m3(r)).collect());
     let dx = units.dx_m();
     let fname = format!("fluid_{step:09}.vti");
     write_fluid_vti(
@@ -397,6 +401,7 @@ fn write_vtk<L: Lattice, T: Real>(
             velocity: &vel,
             phase: &phase,
             solid: &solid,
+            gas_density: gas.as_deref(),
         },
     )?;
     pvd.add(t_proto, &gname)?;

@@ -569,6 +569,42 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
     Ok((s, placed))
 }
 
+/// Brings the bulk liquid back to the top face's density during the equilibration of gas
+/// bubbles: every fluid node whose water density is above 90 % of the way from the
+/// vapour to the top face's liquid has its water populations scaled to ρ_top (velocity
+/// and non-equilibrium shape kept; interfaces untouched). The placed bubbles settle
+/// (compress, dissolve, reshape in their pores) and change the liquid's pressure around
+/// them by tens of kPa (demo-s82: 55–60 kPa in the bubbles' layers against 82 kPa under
+/// the top, 370 steps into the shaking); the deposit drains that only over its
+/// consolidation time, ~10³ × the shaking's at the paper's viscosity, so without this the
+/// probes record its relaxation as excess pore pressure (docs/gas_component_plan.md,
+/// session 14: with seven resets the bubbles' layers stand at 74–78 kPa away from the
+/// interfaces, steady). Returns the largest relative change made (the nodes just above
+/// the criterion: ~0.1).
+pub(crate) fn reset_liquid<L: Lattice, T: Real>(
+    sys: &mut CoupledSystem<L, T>,
+    fs: &FluidState,
+) -> f64 {
+    let n = sys.fluid.grid().n();
+    let bulk = fs.rho_vapor + 0.9 * (fs.rho_top - fs.rho_vapor);
+    let mut worst: f64 = 0.0;
+    for id in 0..n {
+        if sys.fluid.owner()[id] != FLUID {
+            continue;
+        }
+        let rho: f64 = (0..L::Q).map(|i| sys.fluid.population(i, id)).sum();
+        if rho > bulk {
+            let scale = fs.rho_top / rho;
+            worst = worst.max((scale - 1.0).abs());
+            for i in 0..L::Q {
+                let v = sys.fluid.population(i, id);
+                sys.fluid.set_population(i, id, v * scale);
+            }
+        }
+    }
+    worst
+}
+
 /// Derived quantities with the runner's own context (re-exported for the run record).
 pub(crate) fn derive(cfg: &Config) -> Result<Derived, RunError> {
     Ok(derived::derive(cfg)?)

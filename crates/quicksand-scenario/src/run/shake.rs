@@ -359,6 +359,27 @@ fn set_up<L: Lattice, T: Real>(
             return Err(stopped(format!("equilibration step {k} of {eq}")));
         }
         sys.step()?;
+        // Gas bubbles: the liquid back at the top's pressure every tenth of the
+        // equilibration up to 3/4 of it (the deposit cannot drain what the bubbles'
+        // settling changed; each reset compresses them a little more).
+        if sys.fluid.has_gas()
+            && !bubbles.is_empty()
+            && eq >= 10
+            && (k + 1) % (eq / 10) == 0
+            && 4 * (k + 1) <= 3 * eq
+        {
+            let change = setup::reset_liquid(&mut sys, &fs);
+            sys.reset_mass_reference();
+            progress(Progress {
+                phase: "setup",
+                step: k + 1,
+                total: eq,
+                message: format!(
+                    "step {}: the bulk liquid reset to the top's density (largest change {change:.2e})",
+                    k + 1
+                ),
+            });
+        }
         if k % 200 == 0 {
             progress(Progress {
                 phase: "equilibrate",
