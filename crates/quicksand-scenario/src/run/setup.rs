@@ -614,6 +614,64 @@ pub(crate) fn derive(cfg: &Config) -> Result<Derived, RunError> {
 mod tests {
     use super::*;
 
+    /// `reset_liquid` on a tiny desaturated deposit with gas bubbles: every bulk liquid
+    /// node ends at ρ_top (to round-off of the scaling), the interface and bubble nodes
+    /// and the gas are untouched.
+    #[test]
+    fn reset_liquid_sets_the_bulk_to_the_top_density_only() {
+        use quicksand_lbm::D3Q15;
+        let mut cfg = crate::config::builtin::demo(0.85);
+        cfg.domain.nodes = [22, 22, 48];
+        cfg.grains.count = 20;
+        cfg.fluid.tau = 1.0;
+        cfg.bubbles.diameter_nodes = 16.0;
+        cfg.bubbles.depths_m_prototype = vec![0.3];
+        cfg.bubbles.target_saturation = 0.9;
+        cfg.validate().unwrap();
+        let d = derive(&cfg).unwrap();
+        let pot = derived::potential(&cfg);
+        let fs = fluid_state::<D3Q15>(&cfg, pot).unwrap();
+        let units = derived::units(&cfg, fs.rho_liquid).unwrap();
+        let (dem, d_mean) = deposit(&cfg, &d, FluidGravity::Off, &|| false)
+            .unwrap()
+            .unwrap();
+        let (mut sys, _) =
+            coupled::<D3Q15, f64>(&cfg, &units, &fs, pot, dem, FluidGravity::Off).unwrap();
+        let dem_surface = crate::run::probes::surface_m(&sys.dem, d_mean).0;
+        let surface_lu = units.length_to_lu(dem_surface) + 0.5;
+        let (_, bubbles) = place_bubbles(&cfg, &mut sys, &fs, surface_lu).unwrap();
+        assert_eq!(bubbles.len(), 1);
+        for _ in 0..20 {
+            sys.step().unwrap();
+        }
+        let n = sys.fluid.grid().n();
+        let rho_of = |sys: &CoupledSystem<D3Q15, f64>, id: usize| -> f64 {
+            (0..D3Q15::Q).map(|i| sys.fluid.population(i, id)).sum()
+        };
+        let before: Vec<f64> = (0..n).map(|id| rho_of(&sys, id)).collect();
+        let gas_before = sys.fluid.gas_mass();
+        let bulk = fs.rho_vapor + 0.9 * (fs.rho_top - fs.rho_vapor);
+        let change = reset_liquid(&mut sys, &fs);
+        assert!(change > 0.0 && change < 0.2, "{change}");
+        let (mut reset, mut kept) = (0, 0);
+        for id in (0..n).filter(|&id| sys.fluid.owner()[id] == FLUID) {
+            let after = rho_of(&sys, id);
+            if before[id] > bulk {
+                // A scaling by ρ_top/ρ: exact to a few ulp of ρ (the sum of 15 products).
+                assert!((after - fs.rho_top).abs() < 1e-12, "node {id}: {after}");
+                reset += 1;
+            } else {
+                assert_eq!(after, before[id], "node {id} below the criterion changed");
+                kept += 1;
+            }
+        }
+        assert!(
+            reset > 0 && kept > 0,
+            "bulk {reset}, interface and bubble {kept}"
+        );
+        assert_eq!(sys.fluid.gas_mass(), gas_before, "the gas is not touched");
+    }
+
     const EXP: Potential = Potential::Exponential {
         psi0: 1.0,
         rho0: 1.0,
