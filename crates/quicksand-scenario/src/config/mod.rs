@@ -176,7 +176,9 @@ pub struct Bubbles {
     pub target_saturation: f64,
     /// Bubble diameter in lattice nodes (paper: ≥ 60 for stable bubbles).
     pub diameter_nodes: f64,
-    /// Prototype depths (m) at which bubbles are placed; empty: spread evenly.
+    /// Prototype depths (m) at which bubbles are placed, one at each, all of one radius
+    /// sized by bisection to the target S (the paper's §2.5); empty: full bubbles spread
+    /// evenly, the last one shrunk.
     pub depths_m_prototype: Vec<f64>,
     /// Pressure of the top face's liquid reservoir when there are bubbles: `laplace`
     /// (default) — the liquid pressure a vapour bubble of `diameter_nodes` is in

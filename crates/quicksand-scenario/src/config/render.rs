@@ -116,7 +116,7 @@ pub(crate) const KEY_DOCS: &[(&str, &str)] = &[
     ),
     (
         "bubbles.depths_m_prototype",
-        "prototype depths (m) of the bubbles; empty: spread through the deposit",
+        "prototype depths (m) of the bubbles, one at each, all of one radius sized to the target S; empty: full bubbles spread through the deposit, the last shrunk",
     ),
     (
         "bubbles.top_pressure",
