@@ -462,16 +462,7 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
                 cfg.bubbles.diameter_nodes
             )));
         }
-        let (mut lo, mut hi) = (0.0, r_full);
-        for _ in 0..30 {
-            let mid = 0.5 * (lo + hi);
-            if at(mid) > target {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some(hi)
+        Some(radius_for(r_full, |r| at(r) > target))
     } else {
         None
     };
@@ -484,19 +475,8 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
         let r = match common {
             Some(r) => r,
             None if s_with(&[(c, r_full)], &rho) >= target => r_full,
-            None => {
-                // Shrink the last bubble so that S lands on the target.
-                let (mut lo, mut hi) = (0.0, r_full);
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    if s_with(&[(c, mid)], &rho) > target {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                hi
-            }
+            // Shrink the last bubble so that S lands on the target.
+            None => radius_for(r_full, |r| s_with(&[(c, r)], &rho) > target),
         };
         // The inside at the Laplace pressure over the liquid at the centre (a placed
         // bubble's centre is liquid until then; nodes of a grain: the liquid's mean).
@@ -567,6 +547,21 @@ pub(crate) fn place_bubbles<L: Lattice, T: Real>(
         placed.push((c, r));
     }
     Ok((s, placed))
+}
+
+/// The smallest radius in (0, r_full] at which `too_wet(r)` turns false, by 30 bisections
+/// (S falls as the bubbles grow).
+fn radius_for(r_full: f64, too_wet: impl Fn(f64) -> bool) -> f64 {
+    let (mut lo, mut hi) = (0.0, r_full);
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if too_wet(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
 }
 
 /// Brings the bulk liquid back to the top face's density during the equilibration of gas
