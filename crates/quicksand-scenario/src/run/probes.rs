@@ -83,8 +83,14 @@ pub struct Sample {
     pub cn_mech: f64,
 }
 
-/// Mean fluid pressure (Pa) over the liquid nodes (water density `rho` above
+/// Mean fluid pressure (Pa) over the bulk liquid nodes (water density `rho` above
 /// `threshold`) of lattice layers [k0, k1); `pressure_at(node)` in lattice units.
+/// The runs pass the probes' bound (`FluidState::piezometer_threshold`), not the
+/// liquid/vapour midpoint: what a piezometer reads is the liquid's pressure, and at an
+/// interface node the equation of state's pressure is not the mechanical one (the
+/// pressure tensor's gradient terms balance it), 2–7 kPa low on average over a bubble's
+/// slab in the demo (docs/gas_component_plan.md, session 14). In a saturated run every
+/// pore node is bulk liquid, so the bound changes nothing there.
 #[allow(clippy::too_many_arguments)]
 pub fn liquid_pressure_pa(
     owner: &[u32],
@@ -233,5 +239,51 @@ pub fn sample(slab: &Slab, dem: &Dem, tr: &Tracker, u_pa: f64, s: f64, g_level: 
         saturation: s,
         cn: co.z,
         cn_mech: co.z_mechanical,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{builtin, derived};
+    use crate::run::setup::{flat_slab, fluid_state};
+    use quicksand_lbm::D3Q15;
+
+    /// A flat liquid–vapour slab at rest is in mechanical equilibrium: the normal pressure
+    /// is the same at every node, so a piezometer in its liquid reads the bulk liquid's
+    /// equation-of-state pressure. The mean over the nodes above the probes' bound
+    /// (`FluidState::piezometer_threshold`) reads it; the mean over the nodes above the
+    /// liquid/vapour midpoint takes in the liquid side of the two interfaces, where the
+    /// equation of state's pressure is not the mechanical one, and misses it.
+    #[test]
+    fn the_bulk_liquid_mean_reads_the_flat_interface_pressure() {
+        let mut cfg = builtin::demo(1.0);
+        cfg.bubbles.top_pressure = "coexistence".into();
+        let pot = derived::potential(&cfg);
+        let fs = fluid_state::<D3Q15>(&cfg, pot).unwrap();
+        let slab = flat_slab::<D3Q15>(&cfg, pot).unwrap();
+        let nz = slab.rho.len();
+        let grid = Grid::new(3, 1, nz);
+        let rho: Vec<f64> = (0..grid.n()).map(|id| slab.rho[grid.coords(id)[2]]).collect();
+        let owner = vec![FLUID; grid.n()];
+        let eos = PoreEos {
+            pot,
+            g: cfg.multiphase.g,
+            g_wg: None,
+        };
+        let units = derived::units(&cfg, fs.rho_liquid).unwrap();
+        let p_bulk = units.pressure_to_pa(eos.pressure(slab.rho_liquid, 0.0));
+        let mean = |threshold: f64| {
+            liquid_pressure_pa(&owner, &rho, grid, 0, nz, threshold, |id| {
+                eos.pressure(rho[id], 0.0)
+            }, &units)
+        };
+        let bulk = mean(fs.piezometer_threshold()) - p_bulk;
+        let mid = mean(0.5 * (fs.rho_liquid + fs.rho_vapor)) - p_bulk;
+        println!("piezometer mean − p_l {bulk:.1} Pa, midpoint mean − p_l {mid:.1} Pa");
+        // 0.5 kPa: 0.1 in r_u at the demo's shallowest probe (σ'_v0 5.3 kPa). The
+        // midpoint mean must miss by more than four times that, or the bound is moot.
+        assert!(bulk.abs() < 0.5e3, "piezometer mean off by {bulk} Pa");
+        assert!(mid.abs() > 2.0e3, "midpoint mean off by only {mid} Pa");
     }
 }

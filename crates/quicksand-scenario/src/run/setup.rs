@@ -10,7 +10,7 @@ use quicksand_lbm::collision::Collision;
 use quicksand_lbm::fluid::Gas;
 use quicksand_lbm::multiphase::eos::Potential;
 use quicksand_lbm::units::Units;
-use quicksand_lbm::verify::coexistence::{equilibrate_slab, mean_field};
+use quicksand_lbm::verify::coexistence::{equilibrate_slab, mean_field, Slab};
 use quicksand_lbm::{Fluid, FluidParams, Forcing, Grid, Lattice, Real, ShanChen};
 
 use super::RunError;
@@ -27,6 +27,31 @@ pub struct FluidState {
     pub surface_tension_lu: f64,
     pub rho_top: f64,
     pub rho_wall: f64,
+}
+
+impl FluidState {
+    /// The density `fraction` of the way from the vapour to the top face's liquid.
+    fn of_the_way(&self, fraction: f64) -> f64 {
+        self.rho_vapor + fraction * (self.rho_top - self.rho_vapor)
+    }
+
+    /// The bulk liquid's lower bound for [`reset_liquid`]: 90 % of the way from the
+    /// vapour to the top face's liquid. Wide enough to take in liquid 25 kPa below the
+    /// top's pressure (4.8 % of the way at the demo's K_f), which the reset is there to
+    /// restore; only the interfaces' liquid sides lie below it.
+    pub fn bulk_liquid_threshold(&self) -> f64 {
+        self.of_the_way(0.9)
+    }
+
+    /// The probes' liquid lower bound: 97 % of the way from the vapour to the top face's
+    /// liquid. In the scenario's flat-interface slab the equation-of-state pressure of
+    /// the interface nodes is off the bulk's by 88 / 62 / 19 / 4.5 / 1.0 kPa at 0.57 /
+    /// 0.85 / 0.96 / 0.991 / 0.998 of the way (demo fluid, `probes` test), so a node
+    /// below 0.97 is an interface node; the band left below the top's density is ~16 kPa
+    /// of pore pressure at the demo's K_f, more than the suctions the runs meet (≤ 8 kPa).
+    pub fn piezometer_threshold(&self) -> f64 {
+        self.of_the_way(0.97)
+    }
 }
 
 pub(crate) fn collision(cfg: &Config) -> Collision {
@@ -72,20 +97,7 @@ pub(crate) fn fluid_state<L: Lattice>(
     pot: Potential,
 ) -> Result<FluidState, RunError> {
     let g = cfg.multiphase.g;
-    let mf = mean_field(&pot, g)?;
-    let params = FluidParams {
-        collision: collision(cfg),
-        forcing: forcing(cfg),
-        shan_chen: Some(ShanChen {
-            g,
-            potential: pot,
-            rho_wall: 0.0,
-            gas: None,
-        }),
-        accel: [0.0; 3],
-        top_density: None,
-    };
-    let slab = equilibrate_slab::<L, f64>(&params, 96, &mf, 100_000, 1e-7)?;
+    let slab = flat_slab::<L>(cfg, pot)?;
     let rho_wall = match cfg.multiphase.wetting.as_str() {
         "liquid" => slab.rho_liquid,
         "fixed" => cfg.multiphase.wall_density,
@@ -113,6 +125,26 @@ pub(crate) fn fluid_state<L: Lattice>(
         rho_top,
         rho_wall,
     })
+}
+
+/// The scenario's liquid and vapour at rest in a periodic 3 × 1 × 96 column with two
+/// flat interfaces, equilibrated (the flat-interface coexistence the run is built on).
+pub(crate) fn flat_slab<L: Lattice>(cfg: &Config, pot: Potential) -> Result<Slab, RunError> {
+    let g = cfg.multiphase.g;
+    let mf = mean_field(&pot, g)?;
+    let params = FluidParams {
+        collision: collision(cfg),
+        forcing: forcing(cfg),
+        shan_chen: Some(ShanChen {
+            g,
+            potential: pot,
+            rho_wall: 0.0,
+            gas: None,
+        }),
+        accel: [0.0; 3],
+        top_density: None,
+    };
+    Ok(equilibrate_slab::<L, f64>(&params, 96, &mf, 100_000, 1e-7)?)
 }
 
 /// How far below the flat-interface coexistence pressure the liquid around a vapour
@@ -581,7 +613,7 @@ pub(crate) fn reset_liquid<L: Lattice, T: Real>(
     fs: &FluidState,
 ) -> f64 {
     let n = sys.fluid.grid().n();
-    let bulk = fs.rho_vapor + 0.9 * (fs.rho_top - fs.rho_vapor);
+    let bulk = fs.bulk_liquid_threshold();
     let mut worst: f64 = 0.0;
     for id in 0..n {
         if sys.fluid.owner()[id] != FLUID {

@@ -47,6 +47,9 @@ pub(crate) struct Plan {
     pub limits: Limits,
     /// Liquid/vapour threshold density (lattice).
     pub threshold: f64,
+    /// The liquid's lower density bound for the probes' pore pressure (lattice): the
+    /// mean is over the nodes above it ([`setup::FluidState::piezometer_threshold`]).
+    pub bulk: f64,
     /// Top lattice layer of the deposit (bounds the total saturation).
     pub k_surface: usize,
     /// The pore fluid's equation of state (probes' pressure).
@@ -78,6 +81,7 @@ impl Plan {
                 v_base_max_m_s: d.base_velocity_max_m_s,
             },
             threshold: 0.5 * (st.fs.rho_liquid + st.fs.rho_vapor),
+            bulk: st.fs.piezometer_threshold(),
             k_surface: st.surface_lu.floor() as usize,
             eos: setup::pore_eos(cfg),
             units,
@@ -409,7 +413,7 @@ fn set_up<L: Lattice, T: Real>(
             grid,
             sl.k0,
             sl.k1,
-            threshold,
+            fs.piezometer_threshold(),
             eos.at(&sys.fluid),
             &units,
         );
@@ -605,7 +609,7 @@ fn record<L: Lattice, T: Real>(
                 grid,
                 sl.k0,
                 sl.k1,
-                threshold,
+                plan.bulk,
                 plan.eos.at(&sys.fluid),
                 &plan.units,
             );
