@@ -332,14 +332,14 @@ pub(crate) fn coupled<L: Lattice, T: Real>(
             rule,
             fallback_density: fs.rho_liquid,
             // The uniform fluid whose exchange is subtracted: the liquid as the top face
-            // holds it when compressed — its pressure above coexistence otherwise acts
-            // on the grains' surfaces the lattice leaves open at contacts and the floor
-            // (+4.7 kPa of σ'_v0 at every probe of demo-s100 at 0.02,
-            // docs/gas_component_plan.md session 14); the coexistence liquid otherwise.
-            reference_density: Some(match cfg.bubbles.top_pressure.as_str() {
-                "compressed" => fs.rho_top,
-                _ => fs.rho_liquid,
-            }),
+            // holds it (the pore liquid's ambient state, whatever the top's pressure) —
+            // a pressure beyond it otherwise acts on the grains' surfaces the lattice
+            // leaves open at contacts and the floor (+4.7 kPa of σ'_v0 at every probe
+            // of demo-s100 with the reference at coexistence and the top 0.02 above it,
+            // docs/gas_component_plan.md session 14). The same as the coexistence
+            // liquid for a coexistence top, below it for a laplace one (since session
+            // 15; until then the laplace runs kept the coexistence liquid's).
+            reference_density: Some(fs.rho_top),
             implicit_drag: cfg.coupling.implicit_drag,
             virtual_mass_coefficient: cfg.coupling.virtual_mass_coefficient,
         },
