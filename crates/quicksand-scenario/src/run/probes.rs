@@ -83,14 +83,15 @@ pub struct Sample {
     pub cn_mech: f64,
 }
 
-/// Mean fluid pressure (Pa) over the bulk liquid nodes (water density `rho` above
+/// Mean fluid pressure (Pa) over the liquid nodes (water density `rho` above
 /// `threshold`) of lattice layers [k0, k1); `pressure_at(node)` in lattice units.
 /// The runs pass the probes' bound (`FluidState::piezometer_threshold`), not the
-/// liquid/vapour midpoint: what a piezometer reads is the liquid's pressure, and at an
-/// interface node the equation of state's pressure is not the mechanical one (the
-/// pressure tensor's gradient terms balance it), 2–7 kPa low on average over a bubble's
-/// slab in the demo (docs/gas_component_plan.md, session 14). In a saturated run every
-/// pore node is bulk liquid, so the bound changes nothing there.
+/// liquid/vapour midpoint: what a piezometer reads is the bulk liquid's pressure, and at
+/// an interface node the equation of state's pressure is not the mechanical one (the
+/// pressure tensor's gradient terms balance it): over the midpoint's nodes the flat
+/// slab's mean is 6.9 kPa low (test below), a bubble's slab in the demo 2–7 kPa
+/// (docs/gas_component_plan.md, session 14). In a saturated run every pore node is bulk
+/// liquid, so the bound changes nothing there.
 #[allow(clippy::too_many_arguments)]
 pub fn liquid_pressure_pa(
     owner: &[u32],
@@ -264,7 +265,9 @@ mod tests {
         let slab = flat_slab::<D3Q15>(&cfg, pot).unwrap();
         let nz = slab.rho.len();
         let grid = Grid::new(3, 1, nz);
-        let rho: Vec<f64> = (0..grid.n()).map(|id| slab.rho[grid.coords(id)[2]]).collect();
+        let rho: Vec<f64> = (0..grid.n())
+            .map(|id| slab.rho[grid.coords(id)[2]])
+            .collect();
         let owner = vec![FLUID; grid.n()];
         let eos = PoreEos {
             pot,
@@ -274,9 +277,16 @@ mod tests {
         let units = derived::units(&cfg, fs.rho_liquid).unwrap();
         let p_bulk = units.pressure_to_pa(eos.pressure(slab.rho_liquid, 0.0));
         let mean = |threshold: f64| {
-            liquid_pressure_pa(&owner, &rho, grid, 0, nz, threshold, |id| {
-                eos.pressure(rho[id], 0.0)
-            }, &units)
+            liquid_pressure_pa(
+                &owner,
+                &rho,
+                grid,
+                0,
+                nz,
+                threshold,
+                |id| eos.pressure(rho[id], 0.0),
+                &units,
+            )
         };
         let bulk = mean(fs.piezometer_threshold()) - p_bulk;
         let mid = mean(0.5 * (fs.rho_liquid + fs.rho_vapor)) - p_bulk;

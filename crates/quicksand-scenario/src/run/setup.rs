@@ -47,7 +47,7 @@ impl FluidState {
     /// liquid. In the scenario's flat-interface slab the equation-of-state pressure of
     /// the interface nodes is off the bulk's by 88 / 62 / 19 / 4.5 / 1.0 kPa at 0.57 /
     /// 0.85 / 0.96 / 0.991 / 0.998 of the way (demo fluid, `probes` test), so a node
-    /// below 0.97 is an interface node; the band left below the top's density is ~16 kPa
+    /// below 0.97 is an interface node; the band left below the top's density is ~17 kPa
     /// of pore pressure at the demo's K_f, more than the suctions the runs meet (≤ 8 kPa).
     pub fn piezometer_threshold(&self) -> f64 {
         self.of_the_way(0.97)

@@ -49,7 +49,7 @@ pub(crate) struct Plan {
     pub threshold: f64,
     /// The liquid's lower density bound for the probes' pore pressure (lattice): the
     /// mean is over the nodes above it ([`setup::FluidState::piezometer_threshold`]).
-    pub bulk: f64,
+    pub piezometer: f64,
     /// Top lattice layer of the deposit (bounds the total saturation).
     pub k_surface: usize,
     /// The pore fluid's equation of state (probes' pressure).
@@ -81,7 +81,7 @@ impl Plan {
                 v_base_max_m_s: d.base_velocity_max_m_s,
             },
             threshold: 0.5 * (st.fs.rho_liquid + st.fs.rho_vapor),
-            bulk: st.fs.piezometer_threshold(),
+            piezometer: st.fs.piezometer_threshold(),
             k_surface: st.surface_lu.floor() as usize,
             eos: setup::pore_eos(cfg),
             units,
@@ -609,7 +609,7 @@ fn record<L: Lattice, T: Real>(
                 grid,
                 sl.k0,
                 sl.k1,
-                plan.bulk,
+                plan.piezometer,
                 plan.eos.at(&sys.fluid),
                 &plan.units,
             );
