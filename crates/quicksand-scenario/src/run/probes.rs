@@ -247,7 +247,7 @@ pub fn sample(slab: &Slab, dem: &Dem, tr: &Tracker, u_pa: f64, s: f64, g_level: 
 mod tests {
     use super::*;
     use crate::config::{builtin, derived};
-    use crate::run::setup::{flat_slab, fluid_state};
+    use crate::run::setup::{flat_slab, fluid_state_of};
     use quicksand_lbm::D3Q15;
 
     /// A flat liquid–vapour slab at rest is in mechanical equilibrium: the normal pressure
@@ -261,8 +261,8 @@ mod tests {
         let mut cfg = builtin::demo(1.0);
         cfg.bubbles.top_pressure = "coexistence".into();
         let pot = derived::potential(&cfg);
-        let fs = fluid_state::<D3Q15>(&cfg, pot).unwrap();
         let slab = flat_slab::<D3Q15>(&cfg, pot).unwrap();
+        let fs = fluid_state_of(&cfg, pot, &slab).unwrap();
         let nz = slab.rho.len();
         let grid = Grid::new(3, 1, nz);
         let rho: Vec<f64> = (0..grid.n())

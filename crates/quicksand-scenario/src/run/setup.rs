@@ -96,8 +96,16 @@ pub(crate) fn fluid_state<L: Lattice>(
     cfg: &Config,
     pot: Potential,
 ) -> Result<FluidState, RunError> {
+    fluid_state_of(cfg, pot, &flat_slab::<L>(cfg, pot)?)
+}
+
+/// [`fluid_state`] from an equilibrated [`flat_slab`] of the scenario's fluid.
+pub(crate) fn fluid_state_of(
+    cfg: &Config,
+    pot: Potential,
+    slab: &Slab,
+) -> Result<FluidState, RunError> {
     let g = cfg.multiphase.g;
-    let slab = flat_slab::<L>(cfg, pot)?;
     let rho_wall = match cfg.multiphase.wetting.as_str() {
         "liquid" => slab.rho_liquid,
         "fixed" => cfg.multiphase.wall_density,
