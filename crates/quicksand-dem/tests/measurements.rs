@@ -1,11 +1,11 @@
 //! Invariant: the slab measurements are exact where geometry is known — sphere–slab volumes
 //! (whole sphere, hemisphere, cap), a simple-cubic lattice's porosity 1 − π/6 and its
-//! coordination number 6 — and the Love–Weber stress of a grain column at rest balances the
-//! weight above.
+//! coordination number 6 — and the Love–Weber stress and the traction through a plane of a
+//! grain column at rest balance the weight above.
 
 use quicksand_dem::measure::coordination::slab_coordination;
 use quicksand_dem::measure::porosity::{slab_porosity, sphere_slab_volume};
-use quicksand_dem::measure::stress::slab_stress;
+use quicksand_dem::measure::stress::{plane_stress, slab_stress};
 use quicksand_dem::{ContactParams, Dem, DemParams, Domain, Particles, Wall, G0};
 use std::f64::consts::PI;
 
@@ -55,9 +55,9 @@ fn simple_cubic_lattice() {
     assert!((c.z - 6.0).abs() < 1e-12 && c.rattlers == 0, "{c:?}");
 }
 
-#[test]
-fn love_weber_balances_the_weight() {
-    // A 3 × 3 × 5 stack of spheres resting on the floor, settled with strong damping.
+/// A 3 × 3 × 5 stack of spheres resting on the floor, settled with strong damping:
+/// (the system, one grain's mass, the spacing, the box side).
+fn settled_stack() -> (Dem, f64, f64, f64) {
     let r = 3e-3;
     let a = 2.0 * r;
     let mut p = Particles::new();
@@ -86,6 +86,12 @@ fn love_weber_balances_the_weight() {
     };
     let mut dem = Dem::new(p, vec![Wall::floor(0.0)], Domain::periodic_xy(l, l), params).unwrap();
     dem.step_n(20_000).unwrap();
+    (dem, m, a, l)
+}
+
+#[test]
+fn love_weber_balances_the_weight() {
+    let (dem, m, a, l) = settled_stack();
     // Slab holding layers 1 and 2 (centres at 1.5a and 2.5a): Σ f l over the grains =
     // (weight carried below each grain) × branch length, per volume.
     let s = slab_stress(&dem, a, 3.0 * a);
@@ -99,4 +105,21 @@ fn love_weber_balances_the_weight() {
         s[2][2]
     );
     assert!(s[0][2].abs() < 1e-6 * expect);
+}
+
+#[test]
+fn plane_stress_carries_the_weight_above() {
+    let (dem, m, a, l) = settled_stack();
+    // Every plane between two layers, and the one between the floor and the first layer
+    // (crossed by the floor contacts' branches), carries the weight of the layers above
+    // it; the stack is at rest, so only the remaining damping of the settling is left:
+    // 1e-3 of the weight, as the Love–Weber check above.
+    for k in 0..5 {
+        let z = k as f64 * a + 0.25 * a;
+        let expect = 9.0 * (5 - k) as f64 * m * G0 / (l * l);
+        let s = plane_stress(&dem, z);
+        assert!((s - expect).abs() < 1e-3 * expect, "plane {k}: {s} vs {expect}");
+    }
+    // Above the stack nothing is carried.
+    assert_eq!(plane_stress(&dem, 5.5 * a), 0.0);
 }

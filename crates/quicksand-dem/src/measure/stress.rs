@@ -3,6 +3,9 @@
 //! For a contact with both grains inside this is −f_i l_j with l the branch vector
 //! (Love 1927; Christoffersen, Mehrabadi & Nemat-Nasser 1981, doi:10.1115/1.3157601).
 //! Sign: **compression positive** (soil mechanics), Pa.
+//!
+//! [`plane_stress`] is the traction through one horizontal plane instead: the vertical
+//! contact force of the branches that cross it, per area.
 
 use crate::{Dem, Other};
 
@@ -43,4 +46,26 @@ pub fn slab_stress(dem: &Dem, z0: f64, z1: f64) -> [[f64; 3]; 3] {
         }
     }
     s
+}
+
+/// The vertical contact force per area through the plane z (compression positive):
+/// every contact whose branch — centre to centre, or centre to the wall's contact
+/// point — crosses the plane.
+pub fn plane_stress(dem: &Dem, z: f64) -> f64 {
+    let x = &dem.particles().x;
+    let mut f = 0.0;
+    for c in dem.contacts() {
+        let zi = x[c.i][2];
+        let zj = match c.other {
+            Other::Grain(j) => x[j][2],
+            Other::Wall(_) => zi + c.lever_i * c.normal[2],
+        };
+        // The force on the upper end from the lower one, upward = compression.
+        if zi > z && zj <= z {
+            f += c.force_on_i[2];
+        } else if zj > z && zi <= z {
+            f -= c.force_on_i[2];
+        }
+    }
+    f / dem.domain().area_xy()
 }

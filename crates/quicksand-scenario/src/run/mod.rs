@@ -29,6 +29,7 @@ mod health;
 mod lock;
 pub mod measure;
 mod probes;
+pub mod profile;
 mod setup;
 mod shake;
 pub mod small_strain;
