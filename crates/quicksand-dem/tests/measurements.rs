@@ -118,7 +118,10 @@ fn plane_stress_carries_the_weight_above() {
         let z = k as f64 * a + 0.25 * a;
         let expect = 9.0 * (5 - k) as f64 * m * G0 / (l * l);
         let s = plane_stress(&dem, z);
-        assert!((s - expect).abs() < 1e-3 * expect, "plane {k}: {s} vs {expect}");
+        assert!(
+            (s - expect).abs() < 1e-3 * expect,
+            "plane {k}: {s} vs {expect}"
+        );
     }
     // Above the stack nothing is carried.
     assert_eq!(plane_stress(&dem, 5.5 * a), 0.0);

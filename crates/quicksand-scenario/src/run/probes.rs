@@ -28,11 +28,27 @@ impl PoreEos {
     /// Pressure of water at `rho_w` with gas at `rho_g` (ignored without gas).
     pub fn pressure(&self, rho_w: f64, rho_g: f64) -> f64 {
         let psi = self.pot.psi(rho_w, self.g);
-        let p = CS2 * rho_w + 0.5 * self.g * CS2 * psi * psi;
-        match self.g_wg {
-            Some(g_wg) => p + CS2 * rho_g + CS2 * g_wg * psi * rho_g,
-            None => p,
-        }
+        CS2 * rho_w + 0.5 * self.g * CS2 * psi * psi + self.gas_term(psi, rho_g)
+    }
+
+    /// The dissolved gas's share of [`PoreEos::pressure`]: c_s² ρ_g (1 + G_wg ψ(ρ_w)).
+    pub fn gas_share(&self, rho_w: f64, rho_g: f64) -> f64 {
+        self.gas_term(self.pot.psi(rho_w, self.g), rho_g)
+    }
+
+    fn gas_term(&self, psi: f64, rho_g: f64) -> f64 {
+        self.g_wg
+            .map_or(0.0, |g_wg| CS2 * rho_g + CS2 * g_wg * psi * rho_g)
+    }
+
+    /// [`PoreEos::gas_share`] at each node of `fluid`.
+    pub fn gas_share_at<'a, L: Lattice, T: Real>(
+        &'a self,
+        fluid: &'a Fluid<L, T>,
+    ) -> impl Fn(usize) -> f64 + 'a {
+        let rho = fluid.density();
+        let gas = fluid.gas_density();
+        move |id| gas.map_or(0.0, |g| self.gas_share(rho[id], g[id]))
     }
 
     /// The pressure at each node of `fluid`, from the densities of its last step.

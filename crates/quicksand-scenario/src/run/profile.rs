@@ -34,6 +34,9 @@ pub struct Layer {
     pub solid_fraction: f64,
     /// Mean pressure of the bulk liquid nodes, kPa (NaN without any).
     pub liquid_kpa: f64,
+    /// The part of it that is the dissolved gas's (its partial pressure with the
+    /// cross-interaction term, c_s² ρ_g (1 + G_wg ψ_w)), kPa; 0 without gas.
+    pub dissolved_kpa: f64,
     /// Mean equation-of-state pressure of the gas/vapour nodes, kPa (NaN without any).
     pub gas_kpa: f64,
     /// Vertical contact stress through the plane (compression positive), kPa.
@@ -46,7 +49,7 @@ pub struct Layer {
 
 /// What the profile reads from the fluid, per node (lattice units): the owners, the
 /// water density, the liquid bound, and the pressure.
-pub struct FluidView<'a, P: Fn(usize) -> f64> {
+pub struct FluidView<'a, P: Fn(usize) -> f64, D: Fn(usize) -> f64> {
     pub grid: Grid,
     pub owner: &'a [u32],
     pub rho: &'a [f64],
@@ -55,12 +58,14 @@ pub struct FluidView<'a, P: Fn(usize) -> f64> {
     /// Water density below which a node is gas or vapour (the liquid/vapour midpoint).
     pub gas_below: f64,
     pub pressure: P,
+    /// The dissolved gas's share of `pressure` at a node (0 without gas).
+    pub dissolved: D,
 }
 
 /// The profile from the floor's first layer to the surface, deepest first.
-pub fn profile<P: Fn(usize) -> f64>(
+pub fn profile<P: Fn(usize) -> f64, D: Fn(usize) -> f64>(
     dem: &Dem,
-    fluid: &FluidView<'_, P>,
+    fluid: &FluidView<'_, P, D>,
     units: &Units,
     surface_m: f64,
 ) -> Vec<Layer> {
@@ -76,7 +81,7 @@ pub fn profile<P: Fn(usize) -> f64>(
             // Node k sits at model z = (k − ½) δx.
             let z = (k as f64 - 0.5) * dx;
             let (mut n_solid, mut n_gas, mut n_fluid) = (0usize, 0usize, 0usize);
-            let (mut p_l, mut n_l, mut p_g) = (0.0, 0usize, 0.0);
+            let (mut p_l, mut n_l, mut p_g, mut p_d) = (0.0, 0usize, 0.0, 0.0);
             let b = grid.idx(0, 0, k);
             for id in b..b + grid.nx * grid.ny {
                 if fluid.owner[id] != FLUID {
@@ -87,6 +92,7 @@ pub fn profile<P: Fn(usize) -> f64>(
                 let r = fluid.rho[id];
                 if r > fluid.liquid_above {
                     p_l += (fluid.pressure)(id);
+                    p_d += (fluid.dissolved)(id);
                     n_l += 1;
                 } else if r < fluid.gas_below {
                     p_g += (fluid.pressure)(id);
@@ -112,6 +118,7 @@ pub fn profile<P: Fn(usize) -> f64>(
                 gas_fraction: n_gas as f64 / n_fluid.max(1) as f64,
                 solid_fraction: n_solid as f64 / (grid.nx * grid.ny) as f64,
                 liquid_kpa: mean_pa(p_l, n_l),
+                dissolved_kpa: mean_pa(p_d, n_l),
                 gas_kpa: mean_pa(p_g, n_gas),
                 sigma_zz_kpa: plane_stress(dem, z) / 1e3,
                 weight_kpa: w / area / 1e3,
@@ -124,16 +131,17 @@ pub fn profile<P: Fn(usize) -> f64>(
 /// Writes the profile as CSV (a header line, then one row per layer).
 pub fn write_csv(path: &Path, layers: &[Layer]) -> std::io::Result<()> {
     let mut s = String::from(
-        "depth_m,gas_fraction,solid_fraction,liquid_kpa,gas_kpa,sigma_zz_kpa,weight_kpa,fluid_lift_kpa\n",
+        "depth_m,gas_fraction,solid_fraction,liquid_kpa,dissolved_kpa,gas_kpa,sigma_zz_kpa,weight_kpa,fluid_lift_kpa\n",
     );
     for l in layers {
         let _ = writeln!(
             s,
-            "{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            "{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
             l.depth_m,
             l.gas_fraction,
             l.solid_fraction,
             l.liquid_kpa,
+            l.dissolved_kpa,
             l.gas_kpa,
             l.sigma_zz_kpa,
             l.weight_kpa,

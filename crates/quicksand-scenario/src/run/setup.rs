@@ -604,40 +604,66 @@ fn radius_for(r_full: f64, too_wet: impl Fn(f64) -> bool) -> f64 {
     hi
 }
 
+/// What one [`reset_liquid`] changed: the nodes it scaled and their relative density
+/// change (mean of |Δρ|/ρ and the largest), i.e. how far the bulk liquid had drifted
+/// from the top's pressure since the last reset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Reset {
+    pub nodes: usize,
+    pub mean_change: f64,
+    pub max_change: f64,
+}
+
 /// Brings the bulk liquid back to the top face's density during the equilibration of gas
-/// bubbles: every fluid node whose water density is above 90 % of the way from the
-/// vapour to the top face's liquid has its water populations scaled to ρ_top (velocity
-/// and non-equilibrium shape kept; interfaces untouched). The placed bubbles settle
+/// bubbles: every fluid node whose water density, and every fluid neighbour's, is above
+/// 90 % of the way from the vapour to the top face's liquid has its water populations
+/// scaled to ρ_top (velocity and non-equilibrium shape kept). The placed bubbles settle
 /// (compress, dissolve, reshape in their pores) and change the liquid's pressure around
 /// them by tens of kPa (demo-s82: 55–60 kPa in the bubbles' layers against 82 kPa under
 /// the top, 370 steps into the shaking); the deposit drains that only over its
 /// consolidation time, ~10³ × the shaking's at the paper's viscosity, so without this the
 /// probes record its relaxation as excess pore pressure (docs/gas_component_plan.md,
-/// session 14: with seven resets the bubbles' layers stand at 74–78 kPa away from the
-/// interfaces, steady). Returns the largest relative change made (the nodes just above
-/// the criterion: ~0.1).
+/// session 14). The interfaces are left alone, including the liquid nodes next to one:
+/// until session 15 those were scaled too (up to 11 % denser), which pushed water into
+/// every interface at each reset. Measured on demo-s92 at the start of shaking
+/// (`initial_profile.csv`, session 16): the liquid below the bubbles 1.5–3.3 kPa above the
+/// top's pressure instead of 2–4.6, and σ'_v0 at the probes 6.66 / 12.89 / 19.16 kPa
+/// instead of 4.65 / 11.74 / 15.02 (saturated 5.28 / 14.89 / 25.63).
 pub(crate) fn reset_liquid<L: Lattice, T: Real>(
     sys: &mut CoupledSystem<L, T>,
     fs: &FluidState,
-) -> f64 {
-    let n = sys.fluid.grid().n();
+) -> Reset {
+    let grid = sys.fluid.grid();
     let bulk = fs.bulk_liquid_threshold();
-    let mut worst: f64 = 0.0;
-    for id in 0..n {
-        if sys.fluid.owner()[id] != FLUID {
-            continue;
-        }
-        let rho: f64 = (0..L::Q).map(|i| sys.fluid.population(i, id)).sum();
-        if rho > bulk {
-            let scale = fs.rho_top / rho;
-            worst = worst.max((scale - 1.0).abs());
-            for i in 0..L::Q {
-                let v = sys.fluid.population(i, id);
-                sys.fluid.set_population(i, id, v * scale);
+    let rho: Vec<f64> = (0..grid.n())
+        .map(|id| (0..L::Q).map(|i| sys.fluid.population(i, id)).sum())
+        .collect();
+    let owner = sys.fluid.owner();
+    let is_bulk = |id: usize| owner[id] != FLUID || rho[id] > bulk;
+    let chosen: Vec<usize> = (0..grid.n())
+        .filter(|&id| {
+            owner[id] == FLUID && rho[id] > bulk && {
+                let [x, y, z] = grid.coords(id);
+                (1..L::Q).all(|i| is_bulk(grid.neighbor(x, y, z, L::E[i])))
             }
+        })
+        .collect();
+    let mut out = Reset {
+        nodes: chosen.len(),
+        mean_change: 0.0,
+        max_change: 0.0,
+    };
+    for &id in &chosen {
+        let scale = fs.rho_top / rho[id];
+        out.mean_change += (scale - 1.0).abs();
+        out.max_change = out.max_change.max((scale - 1.0).abs());
+        for i in 0..L::Q {
+            let v = sys.fluid.population(i, id);
+            sys.fluid.set_population(i, id, v * scale);
         }
     }
-    worst
+    out.mean_change /= out.nodes.max(1) as f64;
+    out
 }
 
 /// Derived quantities with the runner's own context (re-exported for the run record).
@@ -650,8 +676,8 @@ mod tests {
     use super::*;
 
     /// `reset_liquid` on a tiny desaturated deposit with gas bubbles: every bulk liquid
-    /// node ends at ρ_top (to round-off of the scaling), the interface and bubble nodes
-    /// and the gas are untouched.
+    /// node away from the interfaces ends at ρ_top (to round-off of the scaling); the
+    /// interface and bubble nodes, the liquid next to them and the gas are untouched.
     #[test]
     fn reset_liquid_sets_the_bulk_to_the_top_density_only() {
         use quicksand_lbm::D3Q15;
@@ -686,12 +712,30 @@ mod tests {
         let before: Vec<f64> = (0..n).map(|id| rho_of(&sys, id)).collect();
         let gas_before = sys.fluid.gas_mass();
         let bulk = fs.rho_vapor + 0.9 * (fs.rho_top - fs.rho_vapor);
+        let grid = sys.fluid.grid();
+        let owner = sys.fluid.owner().to_vec();
+        // Bulk: above the bound with every fluid neighbour above it too.
+        let away_from_interfaces = |id: usize| {
+            let [x, y, z] = grid.coords(id);
+            before[id] > bulk
+                && (1..D3Q15::Q).all(|i| {
+                    let j = grid.neighbor(x, y, z, D3Q15::E[i]);
+                    owner[j] != FLUID || before[j] > bulk
+                })
+        };
         let change = reset_liquid(&mut sys, &fs);
-        assert!(change > 0.0 && change < 0.2, "{change}");
-        let (mut reset, mut kept) = (0, 0);
-        for id in (0..n).filter(|&id| sys.fluid.owner()[id] == FLUID) {
+        // A liquid 20 steps after the placement is within a few per cent of ρ_top.
+        assert!(
+            change.nodes > 0 && change.max_change < 0.1 && change.mean_change <= change.max_change,
+            "{change:?}"
+        );
+        let (mut reset, mut kept, mut kept_liquid) = (0, 0, 0);
+        for id in (0..n).filter(|&id| owner[id] == FLUID) {
             let after = rho_of(&sys, id);
-            if before[id] > bulk {
+            if before[id] > bulk && !away_from_interfaces(id) {
+                kept_liquid += 1;
+            }
+            if away_from_interfaces(id) {
                 // A scaling by ρ_top/ρ: exact to a few ulp of ρ (the sum of 15 products).
                 assert!((after - fs.rho_top).abs() < 1e-12, "node {id}: {after}");
                 reset += 1;
@@ -701,9 +745,10 @@ mod tests {
             }
         }
         assert!(
-            reset > 0 && kept > 0,
-            "bulk {reset}, interface and bubble {kept}"
+            reset > 0 && kept > 0 && kept_liquid > 0,
+            "bulk {reset}, interface and bubble {kept}, liquid next to an interface {kept_liquid}"
         );
+        assert_eq!(reset, change.nodes);
         assert_eq!(sys.fluid.gas_mass(), gas_before, "the gas is not touched");
     }
 

@@ -15,6 +15,7 @@ use quicksand_lbm::{Lattice, Real};
 
 use super::health::{self, Health, Limits};
 use super::probes::{self, Sample, Tracker};
+use super::profile::{self, PROFILE_FILE};
 use super::setup::{self, saturation};
 use super::state::{self, LoopState, Peak};
 use super::{
@@ -372,15 +373,18 @@ fn set_up<L: Lattice, T: Real>(
             && (k + 1) % (eq / 10) == 0
             && 4 * (k + 1) <= 3 * eq
         {
-            let change = setup::reset_liquid(&mut sys, &fs);
+            let r = setup::reset_liquid(&mut sys, &fs);
             sys.reset_mass_reference();
             progress(Progress {
                 phase: "setup",
                 step: k + 1,
                 total: eq,
                 message: format!(
-                    "step {}: the bulk liquid reset to the top's density (largest change {change:.2e})",
-                    k + 1
+                    "step {}: the bulk liquid reset to the top's density ({} nodes; |Δρ|/ρ mean {:.2e}, largest {:.2e})",
+                    k + 1,
+                    r.nodes,
+                    r.mean_change,
+                    r.max_change
                 ),
             });
         }
@@ -428,6 +432,21 @@ fn set_up<L: Lattice, T: Real>(
             )));
         }
     }
+    let lines = profile::profile(
+        &sys.dem,
+        &profile::FluidView {
+            grid,
+            owner,
+            rho,
+            liquid_above: fs.piezometer_threshold(),
+            gas_below: threshold,
+            pressure: eos.at(&sys.fluid),
+            dissolved: eos.gas_share_at(&sys.fluid),
+        },
+        &units,
+        surface,
+    );
+    profile::write_csv(&out.join(PROFILE_FILE), &lines)?;
     let st = LoopState {
         fs,
         d_mean_m: d_mean,
