@@ -6,10 +6,12 @@
 //!
 //! Statics of the skeleton: the contact force through a horizontal plane carries what
 //! the grains above it weigh, less what the fluid lifts of them,
-//! σ'_zz(z) A ≈ W'(z) − F_fluid,z(z) (up to the grains the plane cuts and the
-//! grains' remaining accelerations), so the columns close on each other; a bubble that
-//! props up the grains above it shows as a fluid load where the saturated deposit has
-//! none (docs/gas_component_plan.md, session 16).
+//! σ'_zz(z) A ≈ W'(z) − F_fluid,z(z): exact for the contacts whose branches cross the
+//! plane, up to the grains' remaining accelerations and the implicit drag −ζv, which are
+//! not in the balance; F_fluid is the grains' external slot, i.e. the momentum exchange
+//! with the added-mass term C_v ρ_f V a_prev (≈ 0 at rest). So the columns close on each
+//! other, and a bubble that props up the grains above it shows as a fluid load where the
+//! saturated deposit has none (docs/gas_component_plan.md, session 16).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,7 +30,7 @@ pub const PROFILE_FILE: &str = "initial_profile.csv";
 pub struct Layer {
     /// Prototype depth of the plane below the deposit surface, m.
     pub depth_m: f64,
-    /// Share of the layer's fluid nodes below the liquid bound (gas or vapour).
+    /// Share of the layer's fluid nodes below the liquid/vapour midpoint (gas or vapour).
     pub gas_fraction: f64,
     /// Share of the layer's nodes covered by grains.
     pub solid_fraction: f64,
@@ -48,7 +50,7 @@ pub struct Layer {
 }
 
 /// What the profile reads from the fluid, per node (lattice units): the owners, the
-/// water density, the liquid bound, and the pressure.
+/// water density, the two bounds, the pressure and the dissolved gas's share of it.
 pub struct FluidView<'a, P: Fn(usize) -> f64, D: Fn(usize) -> f64> {
     pub grid: Grid,
     pub owner: &'a [u32],

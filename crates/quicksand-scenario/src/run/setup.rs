@@ -724,7 +724,8 @@ mod tests {
                 })
         };
         let change = reset_liquid(&mut sys, &fs);
-        // A liquid 20 steps after the placement is within a few per cent of ρ_top.
+        // Below 10 %: the bulk liquid 20 steps after the placement has drifted by a few per
+        // cent at most; the old criterion's largest changes (~0.1) were interface nodes.
         assert!(
             change.nodes > 0 && change.max_change < 0.1 && change.mean_change <= change.max_change,
             "{change:?}"
