@@ -3,12 +3,17 @@
 //! - A tiny desaturated run with gas bubbles finishes, desaturated, and a run stopped
 //!   after 3 shaking steps and resumed writes the same series and VTK files as the
 //!   uninterrupted one (the checkpoint carries the gas populations).
+//! - `series/bubbles.csv` (the bubbles' budget): the bands' gas shares are positive and
+//!   sum to at most the fluid's gas (the bands are disjoint), each band holds gas, and
+//!   its capillary pressure is its gas pressure less its liquid pressure, and positive
+//!   (Laplace: the gas inside a bubble stands above the liquid around it).
 //! - The keys it needs are checked, each error naming its key.
 
 mod common;
 
 use common::{assert_same_outputs, tiny, tmp_dir};
 use quicksand_scenario::config::Config;
+use quicksand_scenario::output::Series;
 use quicksand_scenario::run::{self, Control, RunError};
 
 fn tiny_gas() -> Config {
@@ -38,6 +43,7 @@ fn a_gas_run_finishes_desaturated_and_resumes_bit_for_bit() {
         run_json.to_string().contains("gas"),
         "run.json records the gas"
     );
+    bubbles_budget_is_consistent(&whole);
 
     let part = tmp_dir("gas-part");
     let stop = Control {
@@ -125,4 +131,51 @@ fn explicit_depths_get_one_bubble_each_of_one_radius() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The checks of `series/bubbles.csv` named in the module comment.
+fn bubbles_budget_is_consistent(dir: &std::path::Path) {
+    let b = Series::read(&dir.join("series").join(run::bubbles::FILE)).expect("bubbles.csv");
+    assert!(
+        !b.time_s.is_empty() && b.columns.len().is_multiple_of(5),
+        "{:?}",
+        b.columns
+    );
+    let col = |prefix: &str, band: usize| -> &Vec<f64> {
+        let c = b
+            .columns
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.name.starts_with(prefix))
+            .nth(band)
+            .unwrap_or_else(|| panic!("{prefix} column {band}"));
+        &b.values[c.0]
+    };
+    let bands = b.columns.len() / 5;
+    for row in 0..b.time_s.len() {
+        let shares: Vec<f64> = (0..bands).map(|k| col("gas_share", k)[row]).collect();
+        // Disjoint bands of one fluid: the shares cannot exceed the whole (round-off of a
+        // sum of ~10³ densities against the populations' sum: 1e-9).
+        assert!(
+            shares.iter().all(|&x| x > 0.0) && shares.iter().sum::<f64>() <= 1.0 + 1e-9,
+            "row {row}: {shares:?}"
+        );
+        for k in 0..bands {
+            assert!(
+                col("gas_volume", k)[row] > 0.0,
+                "band {k} row {row} holds no gas"
+            );
+            let (g, l, c) = (
+                col("gas_kpa", k)[row],
+                col("liquid_kpa", k)[row],
+                col("capillary_kpa", k)[row],
+            );
+            assert!(
+                (g - l - c).abs() <= 1e-9 * g.abs(),
+                "band {k} row {row}: {g} {l} {c}"
+            );
+            // Laplace: the gas inside a bubble stands above the liquid around it.
+            assert!(c > 0.0, "band {k} row {row}: capillary pressure {c} kPa");
+        }
+    }
 }

@@ -25,6 +25,7 @@
 //!   end, so a second run or resume into the same directory is refused
 //!   ([`RunError::Locked`]) before it writes anything.
 
+pub mod bubbles;
 mod health;
 mod lock;
 pub mod measure;

@@ -13,6 +13,7 @@ use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::units::Units;
 use quicksand_lbm::{Lattice, Real};
 
+use super::bubbles;
 use super::health::{self, Health, Limits};
 use super::probes::{self, Sample, Tracker};
 use super::profile::{self, PROFILE_FILE};
@@ -95,33 +96,51 @@ impl Plan {
     }
 }
 
-/// One writer per quantity.
+/// One writer per quantity, and `bubbles.csv` for a run with bubbles.
 struct Writers {
     w: Vec<(Quantity, SeriesWriter)>,
+    bubbles: Option<(Vec<bubbles::Band>, SeriesWriter)>,
 }
 
 impl Writers {
     /// Fresh series (headers only).
-    fn create(out: &Path, depths: &[f64]) -> Result<Self, RunError> {
+    fn create(out: &Path, st: &LoopState, plan: &Plan) -> Result<Self, RunError> {
         std::fs::create_dir_all(out.join(SERIES_DIR))?;
+        let depths = depths(st);
         let mut w = Vec::new();
         for q in Quantity::ALL {
-            w.push((q, SeriesWriter::create(&q.path(out), &q.columns(depths))?));
+            w.push((q, SeriesWriter::create(&q.path(out), &q.columns(&depths))?));
         }
-        Ok(Self { w })
+        let bubbles = match bubble_bands(st, plan) {
+            Some(b) => {
+                let f = SeriesWriter::create(&bubbles_path(out), &bubbles::columns(&b))?;
+                Some((b, f))
+            }
+            None => None,
+        };
+        Ok(Self { w, bubbles })
     }
 
     /// The series of a resumed run, cut back to `rows` rows each.
-    fn resume(out: &Path, depths: &[f64], rows: u64) -> Result<Self, RunError> {
+    fn resume(out: &Path, st: &LoopState, plan: &Plan) -> Result<Self, RunError> {
         std::fs::create_dir_all(out.join(SERIES_DIR))?;
+        let (depths, rows) = (depths(st), st.rows);
         let mut w = Vec::new();
         for q in Quantity::ALL {
             w.push((
                 q,
-                SeriesWriter::resume_rows(&q.path(out), &q.columns(depths), rows)?,
+                SeriesWriter::resume_rows(&q.path(out), &q.columns(&depths), rows)?,
             ));
         }
-        Ok(Self { w })
+        let bubbles = match bubble_bands(st, plan) {
+            Some(b) => {
+                let path = bubbles_path(out);
+                let f = SeriesWriter::resume_rows(&path, &bubbles::columns(&b), rows)?;
+                Some((b, f))
+            }
+            None => None,
+        };
+        Ok(Self { w, bubbles })
     }
 
     fn push(&mut self, q: Quantity, t: f64, v: &[f64]) -> Result<(), RunError> {
@@ -164,7 +183,7 @@ pub(crate) fn fresh<L: Lattice, T: Real>(
     let (mut sys, base, mut st) = set_up::<L, T>(cfg, out, &d, progress, control)?;
     st.start_epoch_s = start;
     let plan = Plan::new(cfg, d, &st)?;
-    let mut writers = Writers::create(out, &depths(&st))?;
+    let mut writers = Writers::create(out, &st, &plan)?;
     let mut pvd = plan
         .vtk_every
         .map(|_| PvdCollection::new(&out.join(VTK_DIR).join("run.pvd")));
@@ -254,7 +273,7 @@ pub(crate) fn resumed<L: Lattice, T: Real>(
         }
         .into());
     }
-    let mut writers = Writers::resume(dir, &depths(&st), st.rows)?;
+    let mut writers = Writers::resume(dir, &st, &plan)?;
     let mut pvd = match plan.vtk_every {
         Some(_) => Some(PvdCollection::resume(
             &dir.join(VTK_DIR).join("run.pvd"),
@@ -294,6 +313,18 @@ fn gravity(cfg: &Config) -> FluidGravity {
 
 fn depths(st: &LoopState) -> Vec<f64> {
     st.slabs.iter().map(|s| s.depth_m).collect()
+}
+
+/// `series/bubbles.csv` of a run directory.
+pub(crate) fn bubbles_path(out: &Path) -> PathBuf {
+    out.join(SERIES_DIR).join(bubbles::FILE)
+}
+
+/// The bubbles' bands, `None` without bubbles.
+fn bubble_bands(st: &LoopState, plan: &Plan) -> Option<Vec<bubbles::Band>> {
+    let m_per_lu = plan.units.length_to_m(1.0) * plan.n_level;
+    let b = bubbles::bands(&st.bubbles, st.surface_lu, m_per_lu);
+    (!b.is_empty()).then_some(b)
 }
 
 /// Deposit, fluid, bubbles, equilibration and the probes' initial values.
@@ -676,6 +707,27 @@ fn record<L: Lattice, T: Real>(
         t_proto,
         &[st.mass_drift, h.mach, h.kinetic_energy_j, rate],
     )?;
+    if let Some((bands, w)) = writers.bubbles.as_mut() {
+        let f = bubbles::FluidFields {
+            grid,
+            owner,
+            rho,
+            gas: sys.fluid.gas_density(),
+            pressure_at: plan.eos.at(&sys.fluid),
+        };
+        let readings: Vec<_> = bands
+            .iter()
+            .map(|&b| bubbles::read(b, &f, &st.fs))
+            .collect();
+        let l = plan.units.length_to_m(1.0) * n_level;
+        let row = bubbles::row(
+            &readings,
+            sys.fluid.gas_mass(),
+            l * l * l,
+            plan.units.pressure_to_pa(1.0),
+        );
+        w.push(t_proto, &row)?;
+    }
     st.rows += 1;
     for ((p, s), sl) in st.peaks.iter_mut().zip(&samples).zip(&st.slabs) {
         p.ru_max = p.ru_max.max(s.ru);
@@ -834,6 +886,10 @@ fn finish<L: Lattice, T: Real>(
         })),
         "saturation": {"target": cfg.bubbles.target_saturation, "placed": st.s_placed, "start_of_shaking": st.s_start, "end": st.s_total},
         "mass_drift": st.mass_drift,
+        // Where this process's coupled steps spent their wall time (equilibration and
+        // shaking; `quicksand_coupling::StageTimes`): what is left of wall_s is the
+        // deposit, the set-up's own passes, the probes and the outputs.
+        "stage_times_s": stage_times_json(sys.times()),
         "warnings": warnings,
     });
     write_atomic(
@@ -843,4 +899,16 @@ fn finish<L: Lattice, T: Real>(
             .as_bytes(),
     )?;
     Ok(summary)
+}
+
+/// The coupled step's stage times (s) as JSON, with their sum.
+fn stage_times_json(t: &quicksand_coupling::StageTimes) -> serde_json::Value {
+    serde_json::json!({
+        "lbm": t.lbm,
+        "bounce_back": t.bounce_back,
+        "mapping": t.mapping,
+        "momentum_exchange": t.momentum_exchange,
+        "dem": t.dem,
+        "total": t.total(),
+    })
 }
