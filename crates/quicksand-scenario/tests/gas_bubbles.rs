@@ -6,14 +6,15 @@
 //! - `series/bubbles.csv` (the bubbles' budget): the bands' gas shares are positive and
 //!   sum to at most the fluid's gas (the bands are disjoint), each band holds gas, and
 //!   its capillary pressure is its gas pressure less its liquid pressure, and positive
-//!   (Laplace: the gas inside a bubble stands above the liquid around it).
+//!   (Laplace: the gas inside a bubble stands above the liquid around it); the run's
+//!   figures include the bubbles' two, one panel per band.
 //! - The keys it needs are checked, each error naming its key.
 
 mod common;
 
 use common::{assert_same_outputs, tiny, tmp_dir};
 use quicksand_scenario::config::Config;
-use quicksand_scenario::output::Series;
+use quicksand_scenario::output::{draw_run, Series};
 use quicksand_scenario::run::{self, Control, RunError};
 
 fn tiny_gas() -> Config {
@@ -177,5 +178,17 @@ fn bubbles_budget_is_consistent(dir: &std::path::Path) {
             // Laplace: the gas inside a bubble stands above the liquid around it.
             assert!(c > 0.0, "band {k} row {row}: capillary pressure {c} kPa");
         }
+    }
+    // `quicksand plot` draws them: one panel per band in each of the two figures.
+    let files = draw_run(dir, "S = 85 %").expect("the figures draw");
+    for stem in ["bubbles_capillary", "bubbles_gas_volume"] {
+        let svg = dir.join("figures").join(format!("{stem}.svg"));
+        assert!(files.contains(&svg), "{stem}: {files:?}");
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert_eq!(
+            text.matches("D = ").count(),
+            bands,
+            "{stem}: one panel title per band"
+        );
     }
 }

@@ -16,8 +16,8 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::series::{depth_label, names, Quantity, Series};
-use super::{write_atomic, OutputError, FIGURES_DIR};
+use super::series::{depth_label, names, Quantity, Series, BUBBLES_FILE};
+use super::{write_atomic, OutputError, FIGURES_DIR, SERIES_DIR};
 
 /// Figure width, pixels.
 pub const WIDTH_PX: u32 = 1000;
@@ -211,6 +211,8 @@ pub fn secant_moduli(time_s: &[f64], gamma_pct: &[f64], tau_kpa: &[f64]) -> Vec<
 struct RunData {
     label: String,
     series: Vec<(Quantity, Series)>,
+    /// `series/bubbles.csv`, for runs with bubbles.
+    bubbles: Option<Series>,
 }
 
 impl RunData {
@@ -223,9 +225,16 @@ impl RunData {
             }
             series.push((q, Series::read(&path)?));
         }
+        let path = dir.join(SERIES_DIR).join(BUBBLES_FILE);
+        let bubbles = if path.is_file() {
+            Some(Series::read(&path)?)
+        } else {
+            None
+        };
         Ok(RunData {
             label: label.to_string(),
             series,
+            bubbles,
         })
     }
 
@@ -238,11 +247,19 @@ fn depth_title(d: f64) -> String {
     format!("D = {}", depth_label(d).replace('m', " m"))
 }
 
+/// Which series of a run a figure reads.
+type Pick<'a> = &'a dyn Fn(&RunData) -> Option<&Series>;
+
 /// Depths (sorted, deduplicated by label) of the `prefix` columns of `q` over all runs.
 fn depths(runs: &[RunData], q: Quantity, prefix: &str) -> Vec<f64> {
+    depths_of(runs, &|r| r.get(q), prefix)
+}
+
+/// [`depths`] of the series `pick` chooses.
+fn depths_of(runs: &[RunData], pick: Pick<'_>, prefix: &str) -> Vec<f64> {
     let mut d: Vec<f64> = runs
         .iter()
-        .filter_map(|r| r.get(q))
+        .filter_map(pick)
         .flat_map(|s| s.probe_columns(prefix).into_iter().map(|(d, _)| d))
         .collect();
     d.sort_by(f64::total_cmp);
@@ -272,7 +289,18 @@ fn history_panels(
     y_label: &str,
     scale: f64,
 ) -> Vec<Panel> {
-    depths(runs, q, prefix)
+    panels_of(runs, &|r| r.get(q), prefix, y_label, scale)
+}
+
+/// [`history_panels`] of the series `pick` chooses.
+fn panels_of(
+    runs: &[RunData],
+    pick: Pick<'_>,
+    prefix: &str,
+    y_label: &str,
+    scale: f64,
+) -> Vec<Panel> {
+    depths_of(runs, pick, prefix)
         .into_iter()
         .enumerate()
         .map(|(p, d)| Panel {
@@ -285,7 +313,7 @@ fn history_panels(
                 .iter()
                 .enumerate()
                 .filter_map(|(k, r)| {
-                    let s = r.get(q)?;
+                    let s = pick(r)?;
                     Some(Line {
                         label: if p == 0 {
                             r.label.clone()
@@ -551,6 +579,18 @@ fn build_figures(runs: &[RunData]) -> Vec<Figure> {
         stem: "fig16_coordination".into(),
         title: "Coordination number (dashed: without rattlers)".into(),
         panels: cn,
+    });
+    // Runs with bubbles (series/bubbles.csv): what holds each bubble, per bubble depth.
+    let bubbles: Pick<'_> = &|r| r.bubbles.as_ref();
+    figs.push(Figure {
+        stem: "bubbles_capillary".into(),
+        title: "Bubbles: capillary pressure p_g − p_l".into(),
+        panels: panels_of(runs, bubbles, "capillary_kpa", "p_c [kPa]", 1.0),
+    });
+    figs.push(Figure {
+        stem: "bubbles_gas_volume".into(),
+        title: "Bubbles: gas volume (prototype)".into(),
+        panels: panels_of(runs, bubbles, "gas_volume", "V_gas [m³]", 1.0),
     });
     figs
 }

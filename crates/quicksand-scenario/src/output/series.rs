@@ -21,6 +21,10 @@ use std::path::{Path, PathBuf};
 
 use super::{OutputError, SERIES_DIR};
 
+/// The bubbles' budget under `series/` (runs with bubbles only; written by
+/// `run::bubbles`, drawn by the figures).
+pub const BUBBLES_FILE: &str = "bubbles.csv";
+
 /// Name of the first column: prototype time in seconds.
 pub const TIME_COLUMN: &str = "time_s";
 

@@ -22,7 +22,7 @@ use super::setup::{Bubble, FluidState};
 use crate::output::series::{probe_column, Column};
 
 /// The file name under `series/`.
-pub const FILE: &str = "bubbles.csv";
+pub const FILE: &str = crate::output::series::BUBBLES_FILE;
 
 /// A band of lattice layers [k0, k1) around the bubbles at one depth.
 #[derive(Debug, Clone, Copy, PartialEq)]
