@@ -1,7 +1,8 @@
 //! The paper's Figures 7–16 (Nateghi & El Shamy 2023, Geosciences 13, 15) drawn from the
 //! series of one run or overlaid for a study, in prototype units: one panel per probe
 //! depth, stacked vertically; one line per scenario, labelled by the caller (e.g.
-//! "S = 100 %").
+//! "S = 100 %"). Runs with bubbles add two of their own from `series/bubbles.csv`: the
+//! capillary pressure and the gas volume, one panel per bubble depth.
 //!
 //! Rendering is pure Rust (plotters' bitmap and SVG backends), with DejaVu Sans (Bitstream
 //! Vera licence, `assets/fonts/LICENSE.txt`) embedded in the binary, so figures need no
