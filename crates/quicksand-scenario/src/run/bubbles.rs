@@ -143,6 +143,18 @@ pub fn read<P: Fn(usize) -> f64>(band: Band, f: &FluidFields<'_, P>, fs: &FluidS
     }
 }
 
+/// The gas mass over all fluid nodes of `f`, from the same density field the bands sum (0
+/// without gas), so the bands' shares are parts of this whole.
+pub fn total_gas<P: Fn(usize) -> f64>(f: &FluidFields<'_, P>) -> f64 {
+    f.gas.map_or(0.0, |g| {
+        g.iter()
+            .zip(f.owner)
+            .filter(|&(_, &o)| o == FLUID)
+            .map(|(x, _)| x)
+            .sum()
+    })
+}
+
 /// A row of `bubbles.csv` from the bands' readings: prototype volume (m³) from
 /// `volume_m3_per_node`, the share of `total_gas_mass` (NaN without gas), pressures in
 /// kPa from `pa_per_lu`.

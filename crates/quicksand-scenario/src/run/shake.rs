@@ -91,6 +91,11 @@ impl Plan {
         })
     }
 
+    /// Prototype metres per lattice unit of length (δx × N).
+    fn prototype_m_per_lu(&self) -> f64 {
+        self.units.length_to_m(1.0) * self.n_level
+    }
+
     fn time_proto_s(&self, step: u64) -> f64 {
         step as f64 * self.dt * self.n_level
     }
@@ -111,13 +116,11 @@ impl Writers {
         for q in Quantity::ALL {
             w.push((q, SeriesWriter::create(&q.path(out), &q.columns(&depths))?));
         }
-        let bubbles = match bubble_bands(st, plan) {
-            Some(b) => {
-                let f = SeriesWriter::create(&bubbles_path(out), &bubbles::columns(&b))?;
-                Some((b, f))
-            }
-            None => None,
-        };
+        let bubbles = bubble_bands(st, plan)
+            .map(|b| {
+                SeriesWriter::create(&bubbles_path(out), &bubbles::columns(&b)).map(|f| (b, f))
+            })
+            .transpose()?;
         Ok(Self { w, bubbles })
     }
 
@@ -132,14 +135,12 @@ impl Writers {
                 SeriesWriter::resume_rows(&q.path(out), &q.columns(&depths), rows)?,
             ));
         }
-        let bubbles = match bubble_bands(st, plan) {
-            Some(b) => {
-                let path = bubbles_path(out);
-                let f = SeriesWriter::resume_rows(&path, &bubbles::columns(&b), rows)?;
-                Some((b, f))
-            }
-            None => None,
-        };
+        let bubbles = bubble_bands(st, plan)
+            .map(|b| {
+                SeriesWriter::resume_rows(&bubbles_path(out), &bubbles::columns(&b), rows)
+                    .map(|f| (b, f))
+            })
+            .transpose()?;
         Ok(Self { w, bubbles })
     }
 
@@ -322,8 +323,7 @@ pub(crate) fn bubbles_path(out: &Path) -> PathBuf {
 
 /// The bubbles' bands, `None` without bubbles.
 fn bubble_bands(st: &LoopState, plan: &Plan) -> Option<Vec<bubbles::Band>> {
-    let m_per_lu = plan.units.length_to_m(1.0) * plan.n_level;
-    let b = bubbles::bands(&st.bubbles, st.surface_lu, m_per_lu);
+    let b = bubbles::bands(&st.bubbles, st.surface_lu, plan.prototype_m_per_lu());
     (!b.is_empty()).then_some(b)
 }
 
@@ -719,10 +719,10 @@ fn record<L: Lattice, T: Real>(
             .iter()
             .map(|&b| bubbles::read(b, &f, &st.fs))
             .collect();
-        let l = plan.units.length_to_m(1.0) * n_level;
+        let l = plan.prototype_m_per_lu();
         let row = bubbles::row(
             &readings,
-            sys.fluid.gas_mass(),
+            bubbles::total_gas(&f),
             l * l * l,
             plan.units.pressure_to_pa(1.0),
         );
