@@ -24,8 +24,8 @@
 
 use rayon::prelude::*;
 
-use crate::collision::avx512;
 use crate::collision::node::Chunk;
+use crate::collision::vector::{self, ChunkIo, Isa};
 use crate::collision::Rates;
 use crate::equilibrium::feq;
 use crate::error::LbmError;
@@ -36,7 +36,7 @@ use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
 use crate::stream_collide::{chunks, collide_node, Pops, SyncPtr};
 
-const W: usize = avx512::LANES;
+const W: usize = vector::LANES;
 
 /// A periodic fluid box stepped with the AA pattern.
 pub struct AaFluid<L: Lattice, T: Real> {
@@ -286,12 +286,16 @@ impl Kernel<'_> {
         assert_eq!(f.len(), L::Q * g.n());
         let view = Pops::new(f);
         let out = SyncPtr(view.ptr() as *mut T);
-        let simd = avx512::available() && g.nx >= W + 2;
+        let isa = if g.nx >= W + 2 {
+            vector::isa()
+        } else {
+            Isa::Portable
+        };
         (0..g.nz).into_par_iter().for_each(|z| {
             for y in 0..g.ny {
                 // SAFETY: the nodes of row (y, z) read and write slots no other node
                 // touches in this step (module doc).
-                unsafe { self.row::<L, T, FORCING, SC>(view, out, simd, y, z) };
+                unsafe { self.row::<L, T, FORCING, SC>(view, out, isa, y, z) };
             }
         });
     }
@@ -302,11 +306,12 @@ impl Kernel<'_> {
         &self,
         view: Pops<'_, T>,
         out: SyncPtr<T>,
-        simd: bool,
+        isa: Isa,
         y: usize,
         z: usize,
     ) {
         let g = &self.grid;
+        let simd = isa != Isa::Portable;
         #[cfg(target_arch = "x86_64")]
         if simd {
             let mut psi_row = [0usize; Q_MAX];
@@ -333,23 +338,27 @@ impl Kernel<'_> {
                         psi_at[i] = ((psi_row[i] + x0) as isize + L::E[i][0] as isize) as usize;
                     }
                 }
-                // SAFETY: AVX-512 checked; the chunk's slots are its own nodes' (lanes
-                // outside `mask` are loaded as garbage and not stored).
+                // SAFETY: the CPU has `isa` (checked by the caller); the chunk's slots
+                // are its own nodes' (lanes outside `mask` are loaded as garbage and not
+                // stored).
                 unsafe {
-                    avx512::chunk::<L, T, FORCING, _>(
-                        view,
-                        &rd,
-                        out.0,
-                        |i| wr[i],
-                        self.accel,
-                        &self.rates,
-                        mask,
-                        SC.then_some(avx512::ShanChenRows {
-                            psi: self.psi,
-                            at: &psi_at,
-                            center: base + x0,
-                            g: self.g,
-                        }),
+                    vector::chunk::<L, T, FORCING, _>(
+                        isa,
+                        ChunkIo {
+                            src: view,
+                            src_at: &rd,
+                            dst: out.0,
+                            dst_of: |i| wr[i],
+                            accel: self.accel,
+                            rates: &self.rates,
+                            mask,
+                            sc: SC.then_some(vector::ShanChenRows {
+                                psi: self.psi,
+                                at: &psi_at,
+                                center: base + x0,
+                                g: self.g,
+                            }),
+                        },
                     )
                 };
             }

@@ -46,11 +46,47 @@ unsafe fn triad_nt_avx512(a: &mut [f64], b: &[f64], c: &[f64], s: f64) {
     _mm_sfence();
 }
 
+/// Triad over one chunk with non-temporal stores (AVX; the CPUs without AVX-512).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn triad_nt_avx(a: &mut [f64], b: &[f64], c: &[f64], s: f64) {
+    use std::arch::x86_64::*;
+    let n = a.len() / 4 * 4;
+    let ap = a.as_mut_ptr();
+    let (bp, cp) = (b.as_ptr(), c.as_ptr());
+    let sv = _mm256_set1_pd(s);
+    let mut i = 0;
+    // Align the destination to 32 bytes for the streaming stores.
+    while i < a.len() && !(ap.add(i) as usize).is_multiple_of(32) {
+        *ap.add(i) = *bp.add(i) + s * *cp.add(i);
+        i += 1;
+    }
+    while i + 4 <= n {
+        let v = _mm256_add_pd(
+            _mm256_loadu_pd(bp.add(i)),
+            _mm256_mul_pd(sv, _mm256_loadu_pd(cp.add(i))),
+        );
+        _mm256_stream_pd(ap.add(i), v);
+        i += 4;
+    }
+    while i < a.len() {
+        *ap.add(i) = *bp.add(i) + s * *cp.add(i);
+        i += 1;
+    }
+    _mm_sfence();
+}
+
 fn triad_chunk(a: &mut [f64], b: &[f64], c: &[f64], s: f64) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx512f") {
         // SAFETY: the feature is present; slices have equal lengths.
         unsafe { triad_nt_avx512(a, b, c, s) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the feature is present; slices have equal lengths.
+        unsafe { triad_nt_avx(a, b, c, s) };
         return;
     }
     for ((x, y), z) in a.iter_mut().zip(b).zip(c) {
@@ -180,14 +216,7 @@ pub fn run(inp: &LbmBenchInput) -> Result<Report, LbmError> {
         .input("steps", inp.steps as u64)
         .input("shan_chen", inp.shan_chen)
         .input("pattern", if inp.aa { "aa" } else { "pull" })
-        .input(
-            "kernels",
-            if crate::vector_kernels() {
-                "avx512"
-            } else {
-                "portable"
-            },
-        )
+        .input("kernels", crate::kernels_name())
         .input("threads", rayon::current_num_threads() as u64);
     r.metric("mlups", mlups)
         .metric("bandwidth_gbs", bandwidth)

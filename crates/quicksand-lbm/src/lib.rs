@@ -26,17 +26,22 @@ mod stream_collide;
 pub mod units;
 pub mod verify;
 
-/// Lets the step use the AVX-512 kernels where the CPU has them (the default), or forces
-/// the portable kernels (`false`). Both give the same bits for every non-zero value
-/// (`tests/vector_kernels.rs`); the switch exists for comparisons and benchmarks, and is
-/// process-wide.
+/// Lets the step use the vector kernels where the CPU has them (the default: AVX-512,
+/// else AVX2), or forces the portable kernels (`false`). All give the same bits for every
+/// non-zero value (`tests/vector_kernels.rs`); the switch exists for comparisons and
+/// benchmarks, and is process-wide.
 pub fn set_vector_kernels(on: bool) {
-    collision::avx512::ENABLED.store(on, std::sync::atomic::Ordering::Relaxed);
+    collision::vector::ENABLED.store(on, std::sync::atomic::Ordering::Relaxed);
 }
 
-/// Whether steps use the AVX-512 kernels now (enabled and supported by this CPU).
+/// Whether steps use vector kernels now (enabled and supported by this CPU).
 pub fn vector_kernels() -> bool {
-    collision::avx512::available()
+    collision::vector::isa() != collision::vector::Isa::Portable
+}
+
+/// The kernels steps use now: "avx512", "avx2" or "portable".
+pub fn kernels_name() -> &'static str {
+    collision::vector::isa().name()
 }
 
 pub use collision::Collision;

@@ -20,8 +20,8 @@ use crate::boundary::bounce_back::{
 };
 
 use crate::boundary::FLUID;
-use crate::collision::avx512;
 use crate::collision::node::{collide, Chunk};
+use crate::collision::vector::{self, ChunkIo, Isa};
 use crate::collision::Rates;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
@@ -29,7 +29,7 @@ use crate::real::Real;
 use std::time::Instant;
 
 /// Nodes per chunk of the fast path: one AVX-512 vector of f64.
-const W: usize = avx512::LANES;
+const W: usize = vector::LANES;
 
 /// Node flags: plain fluid, fluid next to a solid (bounce-back links), solid.
 pub(crate) const PLAIN: u8 = 0;
@@ -237,7 +237,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     assert_eq!(dst.len(), L::Q * grid.n());
     assert!(grid.nx >= 3 && grid.ny >= 1 && grid.nz >= 1);
     let out = SyncPtr(dst.as_mut_ptr());
-    let simd = avx512::available();
+    let isa = vector::isa();
     (0..grid.nz).into_par_iter().for_each(|z| {
         let mut staged = 0u128;
         for y in 0..grid.ny {
@@ -251,7 +251,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
-            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, simd, y, z) };
+            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, isa, y, z) };
         }
         if let Some(rs) = restaging {
             rs.add_busy_ns(staged as u64);
@@ -266,12 +266,12 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
     out: SyncPtr<T>,
     moments: Option<&Moments<'_>>,
-    simd: bool,
+    isa: Isa,
     y: usize,
     z: usize,
 ) {
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = simd;
+    let _ = isa;
     let grid = &inp.grid;
     let nx = grid.nx;
     let base = grid.idx(0, y, z);
@@ -316,7 +316,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         }
         let mask = mask & !solid;
         #[cfg(target_arch = "x86_64")]
-        if simd {
+        if isa != Isa::Portable {
             // Straight from `src` through the registers into `dst`.
             let mut psi_at = [0usize; Q_MAX];
             if SC {
@@ -324,34 +324,36 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                     psi_at[i] = ((psi_row[i] + x0) as isize + L::E[i][0] as isize) as usize;
                 }
             }
-            // SAFETY: AVX-512 checked by the caller; the source ranges lie in `src` (bounds
-            // checked inside); this task owns row (y, z) of `out`, [base + x0, + W) of it.
-            let (rho, u) = unsafe {
-                avx512::chunk::<L, T, FORCING, _>(
-                    inp.src,
-                    &src_at,
-                    out.0,
-                    |i| base + x0 + i * n,
-                    inp.accel,
-                    &inp.rates,
-                    mask,
-                    SC.then_some(avx512::ShanChenRows {
-                        psi: inp.psi,
-                        at: &psi_at,
-                        center: base + x0,
-                        g: inp.g,
-                    }),
+            // SAFETY: the CPU has `isa` (the caller's detection); the source ranges lie in
+            // `src` (bounds checked inside); this task owns row (y, z) of `out`,
+            // [base + x0, + W) of it.
+            let cm = unsafe {
+                vector::chunk::<L, T, FORCING, _>(
+                    isa,
+                    ChunkIo {
+                        src: inp.src,
+                        src_at: &src_at,
+                        dst: out.0,
+                        dst_of: |i| base + x0 + i * n,
+                        accel: inp.accel,
+                        rates: &inp.rates,
+                        mask,
+                        sc: SC.then_some(vector::ShanChenRows {
+                            psi: inp.psi,
+                            at: &psi_at,
+                            center: base + x0,
+                            g: inp.g,
+                        }),
+                    },
                 )
             };
             if let Some(m) = moments {
-                let (mut rho_c, mut u_c) = ([0.0f64; W], [[0.0f64; W]; 3]);
-                avx512::spill(rho, u, &mut rho_c, &mut u_c);
                 for l in 0..W {
                     if mask & (1 << l) != 0 {
                         // SAFETY: node base + x0 + l of this task's row.
                         unsafe {
-                            m.rho.write(base + x0 + l, rho_c[l]);
-                            m.u.write(base + x0 + l, [u_c[0][l], u_c[1][l], u_c[2][l]]);
+                            m.rho.write(base + x0 + l, cm.rho[l]);
+                            m.u.write(base + x0 + l, [cm.u[0][l], cm.u[1][l], cm.u[2][l]]);
                         }
                     }
                 }

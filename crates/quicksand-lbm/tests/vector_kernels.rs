@@ -1,8 +1,8 @@
-//! Invariant: the AVX-512 kernels and the portable kernels give the same populations,
-//! bit for bit (every non-zero value; see `collision/avx512.rs`), over whole steps of a
-//! Shan–Chen fluid with a moving solid body, a body force and rows whose lengths put the
+//! Invariant: the vector kernels (AVX-512 or AVX2, whichever the CPU has) and the
+//! portable kernels give the same populations, bit for bit (every non-zero value; see
+//! `collision/vector.rs`), over whole steps of a Shan–Chen fluid with a moving solid body, a body force and rows whose lengths put the
 //! head and tail chunks at every offset — so the vector path can be trusted wherever the
-//! portable one was verified. Where the CPU has no AVX-512 both runs take the portable
+//! portable one was verified. Where the CPU has neither, both runs take the portable
 //! path and the test checks only determinism.
 
 use quicksand_lbm::boundary::BodyMotion;

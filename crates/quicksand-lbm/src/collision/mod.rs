@@ -2,10 +2,10 @@
 //! f_i' = f_i − ω⁺ (f_i⁺ − f_i^{eq+}) − ω⁻ (f_i⁻ − f_i^{eq−}); BGK is the case ω⁺ = ω⁻,
 //! which reproduces f_i − ω (f_i − f_i^eq) exactly, so one kernel serves both.
 
-pub(crate) mod avx512;
 mod bgk;
 pub(crate) mod node;
 mod trt;
+pub(crate) mod vector;
 
 pub use trt::MAGIC_DEFAULT;
 

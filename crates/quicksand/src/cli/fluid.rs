@@ -159,7 +159,7 @@ pub struct LbmBenchArgs {
     /// Include the Shan–Chen interaction (ψ pass and force).
     #[arg(long)]
     pub shan_chen: bool,
-    /// Use the portable kernels instead of the AVX-512 ones (same results; for comparison).
+    /// Use the portable kernels instead of the vector ones (AVX-512 or AVX2; same results; for comparison).
     #[arg(long)]
     pub portable: bool,
     /// Streaming pattern: pull (two grids; what every run with grains uses) or aa (one

@@ -1,0 +1,746 @@
+//! The chunk collision of [`super::node::collide`] in vector registers (issue 7: explicit
+//! SIMD with runtime detection): AVX-512 (8 lanes of f64 per `__m512d`, the whole chunk
+//! at once) or AVX2 (4 lanes per `__m256d`, the chunk's two halves one after the other).
+//!
+//! The portable kernel keeps every per-lane quantity in a stack array, and LLVM moves
+//! most of them through L1 on every use. Here the lanes of each quantity are one vector:
+//! the populations, ρ, u and the forcing terms stay in registers for the whole collision
+//! (AVX-512 has 32; AVX2's 16 hold D3Q15's 15 populations and spill a few temporaries).
+//! One generic body over [`Vector`] serves both widths.
+//!
+//! Every operation mirrors the portable kernel's, in the same order and without fused
+//! multiply–adds, so every path gives the same bits for every non-zero result (the
+//! projections e·u are formed with additions and subtractions instead of multiplications
+//! by 0 and ±1, which can change only the sign of a zero). `tests` checks this on random
+//! chunks for each instruction set the CPU has.
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+#[cfg(test)]
+use super::node::Chunk;
+use super::Rates;
+use crate::forcing::{EDM, GUO, NONE, SHIFT};
+use crate::lattice::{Lattice, Q_MAX};
+use crate::real::Real;
+use crate::stream_collide::Pops;
+
+/// Whether the vector kernels may be used (see [`crate::set_vector_kernels`]).
+pub(crate) static ENABLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Lanes of a chunk (nodes collided together; AVX2 takes them in two halves).
+pub(crate) const LANES: usize = 8;
+
+/// The instruction set the step's chunks run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Isa {
+    /// The portable kernel ([`super::node::collide`], as the compiler vectorises it).
+    Portable,
+    /// AVX2 (256-bit vectors: AMD Zen, Intel since Haswell).
+    Avx2,
+    /// AVX-512 F and VL.
+    Avx512,
+}
+
+impl Isa {
+    /// Name in benchmark reports.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Isa::Portable => "portable",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+}
+
+/// The widest vector kernel this CPU runs (std caches the detection), or
+/// [`Isa::Portable`] where there is none or [`crate::set_vector_kernels`] turned them off.
+#[inline]
+pub(crate) fn isa() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if !ENABLED.load(std::sync::atomic::Ordering::Relaxed) {
+            Isa::Portable
+        } else if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            Isa::Avx512
+        } else if std::arch::is_x86_feature_detected!("avx2") {
+            Isa::Avx2
+        } else {
+            Isa::Portable
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Isa::Portable
+    }
+}
+
+/// The f64 vector operations the collision needs, for one register width. Methods are
+/// `inline(always)`, so they are compiled with the features of the per-ISA entry point
+/// that inlines them (`chunk_avx512`, `chunk_avx2`).
+#[cfg(target_arch = "x86_64")]
+pub(crate) trait Vector: Copy {
+    /// f64 lanes per register.
+    const LANES: usize;
+    /// # Safety
+    /// The CPU has the vector's instruction set (likewise for every method).
+    unsafe fn splat(x: f64) -> Self;
+    unsafe fn add(self, o: Self) -> Self;
+    unsafe fn sub(self, o: Self) -> Self;
+    unsafe fn mul(self, o: Self) -> Self;
+    unsafe fn div(self, o: Self) -> Self;
+    /// `LANES` consecutive values of `T` as f64; `p..p + LANES` readable.
+    unsafe fn load<T: Real>(p: *const T) -> Self;
+    /// Stores the lanes of `mask` at `dst` as `T` (f32: rounded to nearest, as `as f32`);
+    /// `dst..dst + LANES` writable where `mask` has a bit.
+    unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8);
+    /// Writes the lanes to `out[..LANES]`.
+    fn spill(self, out: &mut [f64]);
+}
+
+/// Streaming (non-temporal) stores are not used: they made the step slower on the
+/// AVX-512 machine at every size measured, D3Q15: one core, f64, 27 vs 35 MLUPS at 100³
+/// (the populations fit the 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB, the paper's
+/// lattice size); two cores without the prefetchw, 50 vs 92 MLUPS in f64 and 24 vs 127
+/// in f32 (half-line streaming stores). lbmpy gains from them (126 → 166 MLUPS f64,
+/// `benches/lbmpy_compare.sh`) with rows padded to whole aligned lines, which this
+/// layout lacks.
+#[cfg(target_arch = "x86_64")]
+impl Vector for __m512d {
+    const LANES: usize = 8;
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        // SAFETY: by the caller (likewise below).
+        unsafe { _mm512_set1_pd(x) }
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: Self) -> Self {
+        unsafe { _mm512_add_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: Self) -> Self {
+        unsafe { _mm512_sub_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: Self) -> Self {
+        unsafe { _mm512_mul_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn div(self, o: Self) -> Self {
+        unsafe { _mm512_div_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn load<T: Real>(p: *const T) -> Self {
+        unsafe {
+            if T::BYTES == 8 {
+                _mm512_loadu_pd(p.cast::<f64>())
+            } else {
+                _mm512_cvtps_pd(_mm256_loadu_ps(p.cast::<f32>()))
+            }
+        }
+    }
+    #[inline(always)]
+    unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8) {
+        unsafe {
+            if T::BYTES == 8 {
+                _mm512_mask_storeu_pd(dst.cast::<f64>(), mask, v);
+            } else {
+                _mm256_mask_storeu_ps(dst.cast::<f32>(), mask, _mm512_cvtpd_ps(v));
+            }
+        }
+    }
+    #[inline(always)]
+    fn spill(self, out: &mut [f64]) {
+        // SAFETY: __m512d and [f64; 8] have the same size; any bits are valid f64s.
+        out[..8].copy_from_slice(&unsafe { std::mem::transmute::<__m512d, [f64; 8]>(self) });
+    }
+}
+
+/// AVX2: full chunks store whole vectors; partial ones (row ends, lanes next to grains)
+/// use `vmaskmov`.
+#[cfg(target_arch = "x86_64")]
+impl Vector for __m256d {
+    const LANES: usize = 4;
+    #[inline(always)]
+    unsafe fn splat(x: f64) -> Self {
+        // SAFETY: by the caller (likewise below).
+        unsafe { _mm256_set1_pd(x) }
+    }
+    #[inline(always)]
+    unsafe fn add(self, o: Self) -> Self {
+        unsafe { _mm256_add_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn sub(self, o: Self) -> Self {
+        unsafe { _mm256_sub_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn mul(self, o: Self) -> Self {
+        unsafe { _mm256_mul_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn div(self, o: Self) -> Self {
+        unsafe { _mm256_div_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn load<T: Real>(p: *const T) -> Self {
+        unsafe {
+            if T::BYTES == 8 {
+                _mm256_loadu_pd(p.cast::<f64>())
+            } else {
+                _mm256_cvtps_pd(_mm_loadu_ps(p.cast::<f32>()))
+            }
+        }
+    }
+    #[inline(always)]
+    unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8) {
+        let lane = |l: u8| -(((mask >> l) & 1) as i64);
+        let full = mask & 0xf == 0xf;
+        unsafe {
+            if T::BYTES == 8 {
+                if full {
+                    _mm256_storeu_pd(dst.cast::<f64>(), v);
+                } else {
+                    let m = _mm256_set_epi64x(lane(3), lane(2), lane(1), lane(0));
+                    _mm256_maskstore_pd(dst.cast::<f64>(), m, v);
+                }
+            } else {
+                let h = _mm256_cvtpd_ps(v);
+                if full {
+                    _mm_storeu_ps(dst.cast::<f32>(), h);
+                } else {
+                    let m = _mm_set_epi32(
+                        lane(3) as i32,
+                        lane(2) as i32,
+                        lane(1) as i32,
+                        lane(0) as i32,
+                    );
+                    _mm_maskstore_ps(dst.cast::<f32>(), m, h);
+                }
+            }
+        }
+    }
+    #[inline(always)]
+    fn spill(self, out: &mut [f64]) {
+        // SAFETY: __m256d and [f64; 4] have the same size; any bits are valid f64s.
+        out[..4].copy_from_slice(&unsafe { std::mem::transmute::<__m256d, [f64; 4]>(self) });
+    }
+}
+
+/// Runs `$body` once for each direction `$i` in `$lo..$q`, unrolled: the compiler leaves
+/// the AVX2 body's direction loops rolled (the populations then live on the stack and
+/// every `e_i` component is a runtime branch: 17–20 MLUPS on one Zen 3 core at 60³),
+/// so the copies are written out here and the out-of-range ones folded away.
+macro_rules! unrolled {
+    ($i:ident in $lo:literal..$q:expr => $body:block) => {
+        unrolled!(@ $i, $lo, $q, $body,
+            0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26)
+    };
+    (@ $i:ident, $lo:literal, $q:expr, $body:block, $($n:literal)*) => {
+        $(
+            #[allow(clippy::reversed_empty_ranges, unused_comparisons)]
+            if $n >= $lo && $n < $q {
+                let $i: usize = $n;
+                $body
+            }
+        )*
+    };
+}
+
+/// Prefetch distance, bytes (measured best among 128–768 on one core of the AVX-512
+/// machine).
+const PREFETCH: usize = 256;
+
+/// e·v for a direction with components in {−1, 0, 1}: a sum of ±v_c in component order.
+///
+/// # Safety
+/// The CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn edot<V: Vector>(e: [i32; 3], v: &[V; 3]) -> V {
+    let mut acc: Option<V> = None;
+    // SAFETY: by the caller.
+    unsafe {
+        for c in 0..3 {
+            acc = match (e[c], acc) {
+                (1, None) => Some(v[c]),
+                (1, Some(a)) => Some(a.add(v[c])),
+                (-1, None) => Some(V::splat(0.0).sub(v[c])),
+                (-1, Some(a)) => Some(a.sub(v[c])),
+                (_, a) => a,
+            };
+        }
+        acc.unwrap_or(V::splat(0.0))
+    }
+}
+
+/// Where [`chunk`] finds ψ: lane 0 of the neighbour x + e_i at `psi[at[i]]`, of the node
+/// itself at `psi[center]`; and G.
+#[derive(Clone, Copy)]
+pub(crate) struct ShanChenRows<'a> {
+    pub psi: &'a [f64],
+    pub at: &'a [usize; Q_MAX],
+    pub center: usize,
+    pub g: f64,
+}
+
+/// ρ and u of a chunk's lanes, as [`chunk`] returns them (lanes outside its mask hold
+/// garbage or 0).
+pub(crate) struct ChunkMoments {
+    pub rho: [f64; LANES],
+    pub u: [[f64; LANES]; 3],
+}
+
+impl ChunkMoments {
+    fn zero() -> Self {
+        Self {
+            rho: [0.0; LANES],
+            u: [[0.0; LANES]; 3],
+        }
+    }
+}
+
+/// What [`chunk`] reads and writes.
+pub(crate) struct ChunkIo<'a, 'b, T, D> {
+    pub src: Pops<'a, T>,
+    /// Population i of lane l is loaded from `src[src_at[i] + l]` (bounce-back links find
+    /// their values staged there).
+    pub src_at: &'b [usize; Q_MAX],
+    pub dst: *mut T,
+    /// Population i of lane l is stored at `dst[dst_of(i) + l]`: the pull scheme's
+    /// `dst_at + i n`, or the AA pattern's swapped and shifted slots (`crate::aa`).
+    pub dst_of: D,
+    pub accel: [f64; 3],
+    pub rates: &'b Rates,
+    /// Lanes stored.
+    pub mask: u8,
+    pub sc: Option<ShanChenRows<'b>>,
+}
+
+/// The fast path's whole work for a chunk of [`LANES`] nodes, in registers: loads,
+/// collides, stores the lanes of `io.mask`; returns ρ and u of the lanes.
+///
+/// # Safety
+/// `isa` is not [`Isa::Portable`] and the CPU has it; every index range of [`LANES`] is
+/// in bounds and the destination range is written by no other task.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    isa: Isa,
+    io: ChunkIo<'_, '_, T, D>,
+) -> ChunkMoments {
+    // SAFETY: by the caller.
+    unsafe {
+        if isa == Isa::Avx512 {
+            chunk_avx512::<L, T, FORCING, D>(io)
+        } else {
+            chunk_avx2::<L, T, FORCING, D>(io)
+        }
+    }
+}
+
+/// [`chunk`] with AVX-512: the 8 lanes at once.
+///
+/// # Safety
+/// As [`chunk`]; AVX-512F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn chunk_avx512<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    io: ChunkIo<'_, '_, T, D>,
+) -> ChunkMoments {
+    let mut m = ChunkMoments::zero();
+    // SAFETY: by the caller.
+    let (rho, u) = unsafe { body::<__m512d, L, T, FORCING, D>(&io, 0, io.mask) };
+    rho.spill(&mut m.rho);
+    for c in 0..3 {
+        u[c].spill(&mut m.u[c]);
+    }
+    m
+}
+
+/// [`chunk`] with AVX2: lanes 0–3, then 4–7 (a half with no lane to store is skipped).
+///
+/// # Safety
+/// As [`chunk`]; AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn chunk_avx2<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    io: ChunkIo<'_, '_, T, D>,
+) -> ChunkMoments {
+    let mut m = ChunkMoments::zero();
+    for lane0 in [0, 4] {
+        let mask = (io.mask >> lane0) & 0xf;
+        if mask == 0 {
+            continue;
+        }
+        // SAFETY: by the caller.
+        let (rho, u) = unsafe { body::<__m256d, L, T, FORCING, D>(&io, lane0, mask) };
+        rho.spill(&mut m.rho[lane0..]);
+        for c in 0..3 {
+            u[c].spill(&mut m.u[c][lane0..]);
+        }
+    }
+    m
+}
+
+/// Lanes `lane0..lane0 + V::LANES` of [`chunk`], storing those of `mask` (bit 0 is lane
+/// `lane0`).
+///
+/// # Safety
+/// As [`chunk`]; the CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    io: &ChunkIo<'_, '_, T, D>,
+    lane0: usize,
+    mask: u8,
+) -> (V, [V; 3]) {
+    // One prefetch per chunk and stream: an AVX2 second half lies in the same lines.
+    let prefetch = lane0 == 0;
+    // SAFETY: the CPU has V's instruction set (every vector operation below); the
+    // ranges and slots by the caller.
+    unsafe {
+        let mut v = [V::splat(0.0); Q_MAX];
+        unrolled!(i in 0..L::Q => {
+            // The slots this chunk pulls (`Pops`).
+            let s = io.src.slice(io.src_at[i] + lane0, V::LANES);
+            v[i] = V::load(s.as_ptr());
+            // Software prefetch a few lines ahead: 2 × Q streams per thread are more than
+            // the hardware prefetchers follow well (+15 % measured on one AVX-512 core).
+            if prefetch {
+                _mm_prefetch::<_MM_HINT_T0>(
+                    s.as_ptr().wrapping_add(PREFETCH / T::BYTES).cast::<i8>(),
+                );
+            }
+        });
+        // The Shan–Chen force F = −G ψ(x) Σ w_i ψ(x + e_i) e_i, in the portable kernel's
+        // order (`stream_collide`).
+        let mut force = [V::splat(0.0); 3];
+        if let Some(sc) = io.sc {
+            unrolled!(i in 1..L::Q => {
+                let e = L::E[i];
+                let pn = &sc.psi[sc.at[i] + lane0..sc.at[i] + lane0 + V::LANES];
+                // The ψ rows are more streams than the hardware prefetchers follow beside
+                // the populations': prefetch each neighbour row once (the direction with
+                // e_x ≥ 0 of each (e_y, e_z)).
+                if prefetch && e[0] >= 0 {
+                    _mm_prefetch::<_MM_HINT_T0>(
+                        pn.as_ptr().wrapping_add(PREFETCH / 8).cast::<i8>(),
+                    );
+                }
+                let wp = V::splat(L::W[i]).mul(V::load(pn.as_ptr()));
+                for c in 0..3 {
+                    match e[c] {
+                        1 => force[c] = force[c].add(wp),
+                        -1 => force[c] = force[c].sub(wp),
+                        _ => {}
+                    }
+                }
+            });
+            let pc = &sc.psi[sc.center + lane0..sc.center + lane0 + V::LANES];
+            let s = V::splat(-sc.g).mul(V::load(pc.as_ptr()));
+            for f in &mut force {
+                *f = f.mul(s);
+            }
+        }
+        let out = collide_regs::<V, L, FORCING>(&mut v, force, io.accel, io.rates);
+        unrolled!(i in 0..L::Q => {
+            let d = (io.dst_of)(i) + lane0;
+            V::store(io.dst.add(d), v[i], mask);
+            // And the destination for writing (prefetchw): its read-for-ownership starts
+            // early (a further +15 % on the AVX-512 machine).
+            if prefetch {
+                _mm_prefetch::<_MM_HINT_ET0>(
+                    io.dst.wrapping_add(d + PREFETCH / T::BYTES).cast::<i8>(),
+                );
+            }
+        });
+        out
+    }
+}
+
+/// The collision proper on the populations `v` of `V::LANES` lanes; returns ρ and u_phys. Always
+/// inlined (see [`edot`]), so that `v` stays in registers.
+///
+/// # Safety
+/// The CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
+    v: &mut [V; Q_MAX],
+    force: [V; 3],
+    accel: [f64; 3],
+    r: &Rates,
+) -> (V, [V; 3]) {
+    // SAFETY: the CPU has V's instruction set (every vector operation below).
+    unsafe {
+        let zero = V::splat(0.0);
+        let k = |x: f64| V::splat(x);
+        let mut rho = zero;
+        let mut j = [zero; 3];
+        unrolled!(i in 0..L::Q => {
+            rho = rho.add(v[i]);
+            for c in 0..3 {
+                match L::E[i][c] {
+                    1 => j[c] = j[c].add(v[i]),
+                    -1 => j[c] = j[c].sub(v[i]),
+                    _ => {}
+                }
+            }
+        });
+        let inv_rho = k(1.0).div(rho);
+        let mut fo = [zero; 3];
+        if FORCING != NONE {
+            for c in 0..3 {
+                fo[c] = force[c].add(rho.mul(k(accel[c])));
+            }
+        }
+        let tau = 1.0 / r.omega_plus;
+        let mut u_phys = [zero; 3];
+        let mut ueq = [zero; 3];
+        for c in 0..3 {
+            u_phys[c] = j[c].add(k(0.5).mul(fo[c])).mul(inv_rho);
+            ueq[c] = match FORCING {
+                GUO => u_phys[c],
+                SHIFT => j[c].add(k(tau).mul(fo[c])).mul(inv_rho),
+                _ => j[c].mul(inv_rho),
+            };
+        }
+        let dot3 = |a: &[V; 3], b: &[V; 3]| a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]));
+        let uu = dot3(&ueq, &ueq);
+        let uf = dot3(&ueq, &fo);
+        let mut du = [zero; 3];
+        let mut vv = [zero; 3];
+        let mut du2 = zero;
+        if FORCING == EDM {
+            for c in 0..3 {
+                du[c] = fo[c].mul(inv_rho);
+                vv[c] = ueq[c].add(du[c]);
+            }
+            du2 = dot3(&vv, &vv).sub(uu);
+        }
+        let (wp, wm) = (r.omega_plus, r.omega_minus);
+        let gp = k(1.0 - 0.5 * wp);
+        let gm = k(1.0 - 0.5 * wm);
+        let (nwp, nwm) = (k(-wp), k(-wm));
+        let uu15 = k(1.5).mul(uu);
+        let uf3 = k(3.0).mul(uf);
+
+        // Rest population.
+        let w0 = L::W[0];
+        let wr0 = k(w0).mul(rho);
+        let feq0 = wr0.mul(k(1.0).sub(uu15));
+        let mut d0 = nwp.mul(v[0].sub(feq0));
+        if FORCING == GUO {
+            d0 = d0.add(gp.mul(k(w0).mul(zero.sub(uf3))));
+        } else if FORCING == EDM {
+            let s = zero.sub(k(1.5).mul(du2));
+            d0 = d0.add(wr0.mul(s));
+        }
+        v[0] = v[0].add(d0);
+
+        // Pairs (i, ī), i < ī.
+        unrolled!(i in 1..L::Q => {
+            let o = L::OPP[i];
+            if o > i {
+                let e = L::E[i];
+                let w = L::W[i];
+                let wr = k(w).mul(rho);
+                let eu = edot::<V>(e, &ueq);
+                let feq_p = wr.mul(k(1.0).add(k(4.5).mul(eu).mul(eu)).sub(uu15));
+                let feq_m = wr.mul(k(3.0)).mul(eu);
+                let fp = k(0.5).mul(v[i].add(v[o]));
+                let fm = k(0.5).mul(v[i].sub(v[o]));
+                let mut dp = nwp.mul(fp.sub(feq_p));
+                let mut dm = nwm.mul(fm.sub(feq_m));
+                if FORCING == GUO {
+                    let ef = edot::<V>(e, &fo);
+                    let even = k(w).mul(k(9.0).mul(eu).mul(ef).sub(uf3));
+                    dp = dp.add(gp.mul(even));
+                    dm = dm.add(gm.mul(k(3.0 * w).mul(ef)));
+                } else if FORCING == EDM {
+                    let ev = edot::<V>(e, &vv);
+                    let edu = edot::<V>(e, &du);
+                    let sq = ev.mul(ev).sub(eu.mul(eu));
+                    let even = wr.mul(k(4.5).mul(sq).sub(k(1.5).mul(du2)));
+                    dp = dp.add(even);
+                    dm = dm.add(k(3.0).mul(wr).mul(edu));
+                }
+                v[i] = v[i].add(dp.add(dm));
+                v[o] = v[o].add(dp.sub(dm));
+            }
+        });
+        (rho, u_phys)
+    }
+}
+
+/// Collides the 8-lane chunk `f` in place with vectors `V` (the unit test's entry to
+/// [`collide_regs`]), as [`super::node::collide`] with `W = 8`.
+///
+/// # Safety
+/// The CPU has `V`'s instruction set.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[inline(always)]
+unsafe fn collide_with<V: Vector, L: Lattice, const FORCING: u8>(
+    f: &mut Chunk<LANES>,
+    force: &[[f64; LANES]; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    rho_out: &mut [f64; LANES],
+    u_out: &mut [[f64; LANES]; 3],
+) {
+    for lane0 in (0..LANES).step_by(V::LANES) {
+        // SAFETY: by the caller; every row holds LANES values.
+        unsafe {
+            let mut v = [V::splat(0.0); Q_MAX];
+            for i in 0..L::Q {
+                v[i] = V::load(f[i][lane0..].as_ptr());
+            }
+            let fr = [0, 1, 2].map(|c| V::load(force[c][lane0..].as_ptr()));
+            let (rho, u) = collide_regs::<V, L, FORCING>(&mut v, fr, accel, r);
+            for i in 0..L::Q {
+                v[i].spill(&mut f[i][lane0..]);
+            }
+            rho.spill(&mut rho_out[lane0..]);
+            for c in 0..3 {
+                u[c].spill(&mut u_out[c][lane0..]);
+            }
+        }
+    }
+}
+
+/// [`collide_with`] in AVX-512 registers.
+///
+/// # Safety
+/// AVX-512F and VL.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn collide_avx512<L: Lattice, const FORCING: u8>(
+    f: &mut Chunk<LANES>,
+    force: &[[f64; LANES]; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    rho_out: &mut [f64; LANES],
+    u_out: &mut [[f64; LANES]; 3],
+) {
+    // SAFETY: by the caller.
+    unsafe { collide_with::<__m512d, L, FORCING>(f, force, accel, r, rho_out, u_out) }
+}
+
+/// [`collide_with`] in AVX2 registers.
+///
+/// # Safety
+/// AVX2.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+unsafe fn collide_avx2<L: Lattice, const FORCING: u8>(
+    f: &mut Chunk<LANES>,
+    force: &[[f64; LANES]; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    rho_out: &mut [f64; LANES],
+    u_out: &mut [[f64; LANES]; 3],
+) {
+    // SAFETY: by the caller.
+    unsafe { collide_with::<__m256d, L, FORCING>(f, force, accel, r, rho_out, u_out) }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::collision::Collision;
+    use crate::forcing::{EDM, GUO, NONE, SHIFT};
+    use crate::lattice::{D3Q15, D3Q19, D3Q27};
+
+    /// Uniform in [0, 1): xorshift64*, enough to spread test inputs.
+    fn uniform(s: &mut u64) -> f64 {
+        *s ^= *s >> 12;
+        *s ^= *s << 25;
+        *s ^= *s >> 27;
+        (s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A random near-equilibrium chunk (ρ ≈ 1, |u| ≲ 0.1) and force.
+    fn chunk<L: Lattice>(rng: &mut u64) -> (Chunk<LANES>, [[f64; LANES]; 3]) {
+        let mut f = [[0.0; LANES]; Q_MAX];
+        for (i, row) in f.iter_mut().enumerate().take(L::Q) {
+            for x in row.iter_mut() {
+                *x = L::W[i] * (1.0 + 0.2 * (uniform(rng) - 0.5));
+            }
+        }
+        let mut force = [[0.0; LANES]; 3];
+        for row in &mut force {
+            for x in row.iter_mut() {
+                *x = 1e-3 * (uniform(rng) - 0.5);
+            }
+        }
+        (f, force)
+    }
+
+    fn same<L: Lattice, const FORCING: u8>(rates: Rates, isa: Isa) {
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200 {
+            let (f0, force) = chunk::<L>(&mut rng);
+            let accel = [1e-4, -2e-4, 3e-5];
+            let (mut a, mut b) = (f0, f0);
+            let (mut ra, mut rb) = ([0.0; LANES], [0.0; LANES]);
+            let (mut ua, mut ub) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+            crate::collision::node::collide::<L, FORCING, LANES>(
+                &mut a, &force, accel, &rates, &mut ra, &mut ua,
+            );
+            // SAFETY: called only with an instruction set the CPU has.
+            unsafe {
+                match isa {
+                    Isa::Avx512 => collide_avx512::<L, FORCING>(
+                        &mut b, &force, accel, &rates, &mut rb, &mut ub,
+                    ),
+                    Isa::Avx2 => {
+                        collide_avx2::<L, FORCING>(&mut b, &force, accel, &rates, &mut rb, &mut ub)
+                    }
+                    Isa::Portable => unreachable!("only vector instruction sets are compared"),
+                }
+            }
+            // Exact equality: the kernels perform the same IEEE operations.
+            assert_eq!(a, b, "{} forcing {FORCING} {}", L::NAME, isa.name());
+            assert_eq!(ra, rb);
+            assert_eq!(ua, ub);
+        }
+    }
+
+    #[test]
+    fn vector_kernels_give_the_portable_kernels_bits() {
+        let mut isas = Vec::new();
+        if std::arch::is_x86_feature_detected!("avx2") {
+            isas.push(Isa::Avx2);
+        }
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            isas.push(Isa::Avx512);
+        }
+        if isas.is_empty() {
+            eprintln!("no AVX2 or AVX-512 on this CPU: the vector kernels are not used here");
+            return;
+        }
+        for isa in isas {
+            for rates in [
+                Collision::Bgk { tau: 0.8 }.rates(),
+                Collision::Trt {
+                    tau: 0.79,
+                    magic: 3.0 / 16.0,
+                }
+                .rates(),
+            ] {
+                same::<D3Q15, NONE>(rates, isa);
+                same::<D3Q15, GUO>(rates, isa);
+                same::<D3Q15, SHIFT>(rates, isa);
+                same::<D3Q15, EDM>(rates, isa);
+                same::<D3Q19, GUO>(rates, isa);
+                same::<D3Q27, GUO>(rates, isa);
+                same::<D3Q27, EDM>(rates, isa);
+            }
+        }
+    }
+}
