@@ -1,7 +1,7 @@
 """lbmpy's generated stream-pull-collide kernel on the case of `quicksand bench lbm`.
 
 D3Q15 or D3Q19, TRT (lbmpy's default magic parameter 3/16, as quicksand), structure of
-arrays (fzyx), two grids, n^3 interior nodes, AVX-512 vectorisation with aligned loads,
+arrays (fzyx), two grids, n^3 interior nodes, AVX-512 (else AVX2) vectorisation with aligned loads,
 optionally non-temporal stores, OpenMP threads. Prints one JSON line per case with MLUPS.
 The periodic ghost-layer exchange is not timed (quicksand's kernel wraps its periodic
 ends itself, which it counts).
@@ -17,6 +17,14 @@ import pystencils as ps
 from lbmpy import LBMConfig, LBMOptimisation, LBStencil, Method, Stencil, create_lb_update_rule
 
 
+def instruction_set():
+    """AVX-512 where the CPU has it, else AVX (pystencils' AVX2 intrinsics): the widest
+    vectorisation this machine runs, as quicksand's runtime detection picks."""
+    with open("/proc/cpuinfo") as f:
+        flags = f.read()
+    return "avx512" if " avx512f" in flags else "avx"
+
+
 def bench(q, dtype, n, steps, threads, nontemporal):
     stencil = LBStencil(Stencil.D3Q15 if q == 15 else Stencil.D3Q19)
     dh = ps.create_data_handling(domain_size=(n, n, n), periodicity=True,
@@ -30,7 +38,7 @@ def bench(q, dtype, n, steps, threads, nontemporal):
     update = create_lb_update_rule(lbm_config=lbm_config, lbm_optimisation=lbm_opt)
     config = ps.CreateKernelConfig(
         target=ps.Target.CPU, data_type=dtype, cpu_openmp=threads,
-        cpu_vectorize_info={"instruction_set": "avx512", "assume_aligned": True,
+        cpu_vectorize_info={"instruction_set": instruction_set(), "assume_aligned": True,
                             "nontemporal": nontemporal, "assume_inner_stride_one": True})
     kernel = ps.create_kernel(update, config=config).compile()
     w = np.array(stencil.weights if hasattr(stencil, "weights") else [1.0 / stencil.Q] * stencil.Q)
@@ -59,7 +67,7 @@ def main():
             for nt in (False, True):
                 mlups = bench(q, dtype, a.n, a.steps, a.threads, nt)
                 print(json.dumps({"code": "lbmpy 1.3.7", "lattice": f"d3q{q}", "precision": dtype,
-                                  "nontemporal": nt, "n": a.n, "threads": a.threads,
+                                  "nontemporal": nt, "instruction_set": instruction_set(), "n": a.n, "threads": a.threads,
                                   "mlups": round(mlups, 1)}), flush=True)
 
 

@@ -87,6 +87,11 @@ impl<'a, T: Copy> Pops<'a, T> {
         unsafe { std::slice::from_raw_parts(self.ptr.add(start), len) }
     }
 
+    /// Slots in the view.
+    pub(crate) fn len(self) -> usize {
+        self.len
+    }
+
     pub(crate) fn ptr(self) -> *const T {
         self.ptr
     }

@@ -91,6 +91,20 @@ pub(crate) trait Vector: Copy {
     unsafe fn sub(self, o: Self) -> Self;
     unsafe fn mul(self, o: Self) -> Self;
     unsafe fn div(self, o: Self) -> Self;
+    /// −x (the sign bit flipped, as the scalar `-x`).
+    unsafe fn neg(self) -> Self;
+    /// Lane-wise minimum and maximum (for NaN lanes unspecified: callers select those).
+    unsafe fn min(self, o: Self) -> Self;
+    unsafe fn max(self, o: Self) -> Self;
+    /// `a` where `self > t`, else `b`.
+    unsafe fn select_gt(self, t: Self, a: Self, b: Self) -> Self;
+    /// `a` where `self < t`, else `b`.
+    unsafe fn select_lt(self, t: Self, a: Self, b: Self) -> Self;
+    /// `a` where `self` is NaN, else `b`.
+    unsafe fn select_nan(self, a: Self, b: Self) -> Self;
+    /// f64 from the bits (self.to_bits() − round.to_bits()) << 52, lane by lane
+    /// ([`crate::multiphase::expm1`]'s 2^k).
+    unsafe fn exponent_from_bits(self, round: Self) -> Self;
     /// `LANES` consecutive values of `T` as f64; `p..p + LANES` readable.
     unsafe fn load<T: Real>(p: *const T) -> Self;
     /// Stores the lanes of `mask` at `dst` as `T` (f32: rounded to nearest, as `as f32`);
@@ -130,6 +144,42 @@ impl Vector for __m512d {
     #[inline(always)]
     unsafe fn div(self, o: Self) -> Self {
         unsafe { _mm512_div_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn neg(self) -> Self {
+        unsafe {
+            _mm512_castsi512_pd(_mm512_xor_si512(
+                _mm512_castpd_si512(self),
+                _mm512_castpd_si512(_mm512_set1_pd(-0.0)),
+            ))
+        }
+    }
+    #[inline(always)]
+    unsafe fn min(self, o: Self) -> Self {
+        unsafe { _mm512_min_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn max(self, o: Self) -> Self {
+        unsafe { _mm512_max_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn select_gt(self, t: Self, a: Self, b: Self) -> Self {
+        unsafe { _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self, t), b, a) }
+    }
+    #[inline(always)]
+    unsafe fn select_lt(self, t: Self, a: Self, b: Self) -> Self {
+        unsafe { _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(self, t), b, a) }
+    }
+    #[inline(always)]
+    unsafe fn select_nan(self, a: Self, b: Self) -> Self {
+        unsafe { _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(self, self), b, a) }
+    }
+    #[inline(always)]
+    unsafe fn exponent_from_bits(self, round: Self) -> Self {
+        unsafe {
+            let d = _mm512_sub_epi64(_mm512_castpd_si512(self), _mm512_castpd_si512(round));
+            _mm512_castsi512_pd(_mm512_slli_epi64::<52>(d))
+        }
     }
     #[inline(always)]
     unsafe fn load<T: Real>(p: *const T) -> Self {
@@ -183,6 +233,37 @@ impl Vector for __m256d {
     #[inline(always)]
     unsafe fn div(self, o: Self) -> Self {
         unsafe { _mm256_div_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn neg(self) -> Self {
+        unsafe { _mm256_xor_pd(self, _mm256_set1_pd(-0.0)) }
+    }
+    #[inline(always)]
+    unsafe fn min(self, o: Self) -> Self {
+        unsafe { _mm256_min_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn max(self, o: Self) -> Self {
+        unsafe { _mm256_max_pd(self, o) }
+    }
+    #[inline(always)]
+    unsafe fn select_gt(self, t: Self, a: Self, b: Self) -> Self {
+        unsafe { _mm256_blendv_pd(b, a, _mm256_cmp_pd::<_CMP_GT_OQ>(self, t)) }
+    }
+    #[inline(always)]
+    unsafe fn select_lt(self, t: Self, a: Self, b: Self) -> Self {
+        unsafe { _mm256_blendv_pd(b, a, _mm256_cmp_pd::<_CMP_LT_OQ>(self, t)) }
+    }
+    #[inline(always)]
+    unsafe fn select_nan(self, a: Self, b: Self) -> Self {
+        unsafe { _mm256_blendv_pd(b, a, _mm256_cmp_pd::<_CMP_UNORD_Q>(self, self)) }
+    }
+    #[inline(always)]
+    unsafe fn exponent_from_bits(self, round: Self) -> Self {
+        unsafe {
+            let d = _mm256_sub_epi64(_mm256_castpd_si256(self), _mm256_castpd_si256(round));
+            _mm256_castsi256_pd(_mm256_slli_epi64::<52>(d))
+        }
     }
     #[inline(always)]
     unsafe fn load<T: Real>(p: *const T) -> Self {
@@ -331,7 +412,13 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     isa: Isa,
     io: ChunkIo<'_, '_, T, D>,
 ) -> ChunkMoments {
-    // SAFETY: by the caller.
+    // The ranges the chunk reads, checked once here instead of at each load.
+    let last = |at: &[usize]| at.iter().fold(0, |m, &a| m.max(a)) + LANES;
+    assert!(last(&io.src_at[..L::Q]) <= io.src.len());
+    if let Some(sc) = io.sc {
+        assert!(last(&sc.at[1..L::Q]).max(sc.center + LANES) <= sc.psi.len());
+    }
+    // SAFETY: by the caller; the reads are in bounds (checked).
     unsafe {
         if isa == Isa::Avx512 {
             chunk_avx512::<L, T, FORCING, D>(io)
@@ -370,7 +457,7 @@ unsafe fn chunk_avx2<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usi
     io: ChunkIo<'_, '_, T, D>,
 ) -> ChunkMoments {
     let mut m = ChunkMoments::zero();
-    for lane0 in [0, 4] {
+    for lane0 in (0..LANES).step_by(__m256d::LANES) {
         let mask = (io.mask >> lane0) & 0xf;
         if mask == 0 {
             continue;
@@ -404,14 +491,14 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
     unsafe {
         let mut v = [V::splat(0.0); Q_MAX];
         unrolled!(i in 0..L::Q => {
-            // The slots this chunk pulls (`Pops`).
-            let s = io.src.slice(io.src_at[i] + lane0, V::LANES);
-            v[i] = V::load(s.as_ptr());
+            // The slots this chunk pulls (`Pops`; in bounds, checked by `chunk`).
+            let s = io.src.ptr().add(io.src_at[i] + lane0);
+            v[i] = V::load(s);
             // Software prefetch a few lines ahead: 2 × Q streams per thread are more than
             // the hardware prefetchers follow well (+15 % measured on one AVX-512 core).
             if prefetch {
                 _mm_prefetch::<_MM_HINT_T0>(
-                    s.as_ptr().wrapping_add(PREFETCH / T::BYTES).cast::<i8>(),
+                    s.wrapping_add(PREFETCH / T::BYTES).cast::<i8>(),
                 );
             }
         });
@@ -421,16 +508,17 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
         if let Some(sc) = io.sc {
             unrolled!(i in 1..L::Q => {
                 let e = L::E[i];
-                let pn = &sc.psi[sc.at[i] + lane0..sc.at[i] + lane0 + V::LANES];
+                // In bounds, checked by `chunk`.
+                let pn = sc.psi.as_ptr().add(sc.at[i] + lane0);
                 // The ψ rows are more streams than the hardware prefetchers follow beside
                 // the populations': prefetch each neighbour row once (the direction with
                 // e_x ≥ 0 of each (e_y, e_z)).
                 if prefetch && e[0] >= 0 {
                     _mm_prefetch::<_MM_HINT_T0>(
-                        pn.as_ptr().wrapping_add(PREFETCH / 8).cast::<i8>(),
+                        pn.wrapping_add(PREFETCH / 8).cast::<i8>(),
                     );
                 }
-                let wp = V::splat(L::W[i]).mul(V::load(pn.as_ptr()));
+                let wp = V::splat(L::W[i]).mul(V::load(pn));
                 for c in 0..3 {
                     match e[c] {
                         1 => force[c] = force[c].add(wp),
@@ -439,8 +527,8 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
                     }
                 }
             });
-            let pc = &sc.psi[sc.center + lane0..sc.center + lane0 + V::LANES];
-            let s = V::splat(-sc.g).mul(V::load(pc.as_ptr()));
+            let pc = sc.psi.as_ptr().add(sc.center + lane0);
+            let s = V::splat(-sc.g).mul(V::load(pc));
             for f in &mut force {
                 *f = f.mul(s);
             }

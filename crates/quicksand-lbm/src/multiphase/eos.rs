@@ -424,6 +424,12 @@ impl Potential {
     pub fn psi_lanes<const N: usize>(&self, rho: &[f64; N], g: f64) -> [f64; N] {
         match *self {
             Self::Exponential { psi0, rho0 } => {
+                if let Ok(r8) = <&[f64; 8]>::try_from(&rho[..]) {
+                    // The ψ pass's chunks: in vector registers.
+                    let mut out = [0.0; N];
+                    out.copy_from_slice(&super::expm1::psi_exponential_8(r8, psi0, rho0));
+                    return out;
+                }
                 let mut t = [0.0; N];
                 for l in 0..N {
                     t[l] = -rho[l] / rho0;

@@ -62,7 +62,12 @@ pub fn exp_m1_lanes<const N: usize>(x: &[f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
     for l in 0..N {
         let em1_r = r[l] + r[l] * r[l] * p[l];
-        let two_k = f64::from_bits(((k[l] as i64 + 1023) as u64) << 52);
+        // 2^k from the bits of k + 1023 + ROUND, whose low mantissa bits hold the integer
+        // k + 1023 ∈ [983, 1732] (the ulp there is 1): the same bits as
+        // `(k as i64 + 1023) << 52`, without a float-to-integer conversion, which AVX2
+        // lacks (LLVM then ran this whole function scalar on Zen 3).
+        let biased = (k[l] + (1023.0 + ROUND)).to_bits() - ROUND.to_bits();
+        let two_k = f64::from_bits(biased << 52);
         y[l] = two_k * em1_r + (two_k - 1.0);
     }
     for l in 0..N {
@@ -80,9 +85,122 @@ pub fn exp_m1_lanes<const N: usize>(x: &[f64; N]) -> [f64; N] {
     y
 }
 
+/// ψ(ρ) = −ψ0 expm1(−ρ/ρ0) of 8 densities, with [`exp_m1_lanes`]'s operations: in vector
+/// registers where the CPU has AVX-512 or AVX2 ([`crate::collision::vector`]; LLVM left the
+/// lane loops scalar on Zen 3, 10 % of the paper-sized coupled step), else portable.
+/// Every path gives the same bits (tested).
+#[inline]
+pub(crate) fn psi_exponential_8(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use crate::collision::vector::{isa, Isa};
+        match isa() {
+            // SAFETY: the CPU has the instruction set (detected).
+            Isa::Avx512 => return unsafe { psi8_avx512(rho, psi0, rho0) },
+            Isa::Avx2 => return unsafe { psi8_avx2(rho, psi0, rho0) },
+            Isa::Portable => {}
+        }
+    }
+    psi8_portable(rho, psi0, rho0)
+}
+
+/// [`psi_exponential_8`] without vector intrinsics.
+fn psi8_portable(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
+    let t = rho.map(|r| -r / rho0);
+    exp_m1_lanes(&t).map(|v| v * -psi0)
+}
+
+/// [`psi_exponential_8`] in AVX-512 registers.
+///
+/// # Safety
+/// AVX-512F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn psi8_avx512(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
+    use crate::collision::vector::Vector;
+    use std::arch::x86_64::__m512d;
+    let mut out = [0.0; 8];
+    // SAFETY: by the caller; `rho` holds 8 values.
+    unsafe { psi_v::<__m512d>(__m512d::load(rho.as_ptr()), psi0, rho0) }.spill(&mut out);
+    out
+}
+
+/// [`psi_exponential_8`] in AVX2 registers, 4 lanes at a time.
+///
+/// # Safety
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn psi8_avx2(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
+    use crate::collision::vector::Vector;
+    use std::arch::x86_64::__m256d;
+    let mut out = [0.0; 8];
+    for h in (0..8).step_by(__m256d::LANES) {
+        // SAFETY: by the caller; `rho[h..]` holds 4 values.
+        unsafe { psi_v::<__m256d>(__m256d::load(rho[h..].as_ptr()), psi0, rho0) }
+            .spill(&mut out[h..]);
+    }
+    out
+}
+
+/// −ψ0 expm1(−ρ/ρ0) over the lanes of `V`: [`exp_m1_lanes`]'s operations in its order.
+///
+/// # Safety
+/// The CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn psi_v<V: crate::collision::vector::Vector>(rho: V, psi0: f64, rho0: f64) -> V {
+    let k = |x: f64| unsafe { V::splat(x) };
+    // SAFETY: by the caller (every operation).
+    unsafe {
+        let x = rho.neg().div(k(rho0));
+        let xc = x.max(k(-40.0)).min(k(709.0));
+        let kk = xc.mul(k(LOG2_E)).add(k(ROUND)).sub(k(ROUND));
+        let r = xc.sub(kk.mul(k(LN2_HI))).sub(kk.mul(k(LN2_LO)));
+        let mut p = k(INV_FACT[11]);
+        for c in INV_FACT[..11].iter().rev() {
+            p = p.mul(r).add(k(*c));
+        }
+        let em1_r = r.add(r.mul(r).mul(p));
+        let two_k = kk.add(k(1023.0 + ROUND)).exponent_from_bits(k(ROUND));
+        let y = two_k.mul(em1_r).add(two_k.sub(k(1.0)));
+        let y = x.select_lt(k(-40.0), k(-1.0), y);
+        let y = x.select_gt(k(709.0), k(f64::INFINITY), y);
+        x.select_nan(x, y).mul(k(-psi0))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vector ψ gives the portable ψ's bits, over densities from −5 to 50 (negative
+    /// ones give positive arguments), tiny ones, ±0, NaN and ±∞.
+    #[test]
+    fn vector_psi_equals_portable_psi() {
+        let (psi0, rho0) = (4.0, 1.0);
+        let mut rho = [0.0; 8];
+        let mut t = -5.0;
+        while t < 50.0 {
+            for (l, v) in rho.iter_mut().enumerate() {
+                *v = t + 0.113 * l as f64;
+            }
+            rho[2] = 1.0e-12 * t;
+            if t < -4.99 {
+                rho[3] = f64::NAN;
+                rho[4] = f64::INFINITY;
+                rho[5] = f64::NEG_INFINITY;
+                rho[6] = -0.0;
+                rho[7] = 0.0;
+            }
+            let a = psi8_portable(&rho, psi0, rho0);
+            let b = psi_exponential_8(&rho, psi0, rho0);
+            for l in 0..8 {
+                assert_eq!(a[l].to_bits(), b[l].to_bits(), "rho = {}", rho[l]);
+            }
+            t += 0.0071;
+        }
+    }
 
     /// Distance in units in the last place (same-sign finite values).
     fn ulps(a: f64, b: f64) -> u64 {
