@@ -136,6 +136,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
         .input("n_sub", n_sub as u64)
         .input("steps", inp.steps as u64)
         .input("threads", rayon::current_num_threads() as u64)
+        .input("kernels", quicksand_lbm::kernels_name())
         .input(
             "fluid",
             "Shan-Chen exp psi, G = -5.2, rho_l = 2 (lattice), wetting grains",
@@ -383,6 +384,7 @@ fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
         .input("n_sub", n_sub as u64)
         .input("steps", inp.steps as u64)
         .input("threads", rayon::current_num_threads() as u64)
+        .input("kernels", quicksand_lbm::kernels_name())
         .input(
             "fluid",
             "Shan-Chen exp psi, G = -5.2, rho_l = 2 (lattice), wetting grains, TRT, Guo",

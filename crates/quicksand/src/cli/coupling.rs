@@ -72,6 +72,10 @@ pub enum CouplingBench {
         /// Timed LBM steps (default 20, or 5 with --paper).
         #[arg(long)]
         steps: Option<usize>,
+        /// Use the portable fluid kernels instead of the vector ones (AVX-512 or AVX2;
+        /// same results; for comparison).
+        #[arg(long)]
+        portable: bool,
     },
 }
 
@@ -81,7 +85,11 @@ pub fn bench(b: CouplingBench) -> anyhow::Result<Report> {
             paper,
             packed,
             steps,
+            portable,
         } => {
+            if portable {
+                quicksand_lbm::set_vector_kernels(false);
+            }
             let steps = steps.unwrap_or(if paper { 5 } else { 20 });
             if steps == 0 {
                 anyhow::bail!("--steps = 0 is out of range: must be >= 1");
