@@ -28,7 +28,7 @@ use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
 use std::time::Instant;
 
-/// Nodes per chunk of the fast path: one AVX-512 vector of f64.
+/// Nodes per chunk of the fast path: one AVX-512 vector of f64, or two AVX2 ones.
 const W: usize = vector::LANES;
 
 /// Node flags: plain fluid, fluid next to a solid (bounce-back links), solid.

@@ -17,7 +17,7 @@
 //!
 //! Restrictions (checked by [`FluidParams::validate`]): Guo forcing, neutral wetting (a
 //! solid carries its fluid neighbours' ψ_w and ρ_g, so it adds no interaction force of
-//! its own: the model [`crate::binary`] was verified with). The AVX-512 single-component
+//! its own: the model [`crate::binary`] was verified with). The vector single-component
 //! kernel is not used with gas. The independent reference is [`binary::BinaryFluid`],
 //! whose bounce-back is applied in its pull (not staged): `tests/fluid_gas.rs`.
 
