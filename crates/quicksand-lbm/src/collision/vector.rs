@@ -114,6 +114,27 @@ pub(crate) trait Vector: Copy {
     fn spill(self, out: &mut [f64]);
 }
 
+/// The one-instruction methods of [`Vector`] for a register type, from its intrinsics.
+#[cfg(target_arch = "x86_64")]
+macro_rules! simple_ops {
+    ($splat:ident, $add:ident, $sub:ident, $mul:ident, $div:ident, $min:ident, $max:ident) => {
+        #[inline(always)]
+        unsafe fn splat(x: f64) -> Self {
+            // SAFETY: by the caller (likewise below).
+            unsafe { $splat(x) }
+        }
+        simple_ops!(@bin add $add, sub $sub, mul $mul, div $div, min $min, max $max);
+    };
+    (@bin $($name:ident $op:ident),*) => {
+        $(
+            #[inline(always)]
+            unsafe fn $name(self, o: Self) -> Self {
+                unsafe { $op(self, o) }
+            }
+        )*
+    };
+}
+
 /// Streaming (non-temporal) stores are not used: they made the step slower on the
 /// AVX-512 machine at every size measured, D3Q15: one core, f64, 27 vs 35 MLUPS at 100³
 /// (the populations fit the 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB, the paper's
@@ -124,27 +145,15 @@ pub(crate) trait Vector: Copy {
 #[cfg(target_arch = "x86_64")]
 impl Vector for __m512d {
     const LANES: usize = 8;
-    #[inline(always)]
-    unsafe fn splat(x: f64) -> Self {
-        // SAFETY: by the caller (likewise below).
-        unsafe { _mm512_set1_pd(x) }
-    }
-    #[inline(always)]
-    unsafe fn add(self, o: Self) -> Self {
-        unsafe { _mm512_add_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn sub(self, o: Self) -> Self {
-        unsafe { _mm512_sub_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn mul(self, o: Self) -> Self {
-        unsafe { _mm512_mul_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn div(self, o: Self) -> Self {
-        unsafe { _mm512_div_pd(self, o) }
-    }
+    simple_ops!(
+        _mm512_set1_pd,
+        _mm512_add_pd,
+        _mm512_sub_pd,
+        _mm512_mul_pd,
+        _mm512_div_pd,
+        _mm512_min_pd,
+        _mm512_max_pd
+    );
     #[inline(always)]
     unsafe fn neg(self) -> Self {
         unsafe {
@@ -153,14 +162,6 @@ impl Vector for __m512d {
                 _mm512_castpd_si512(_mm512_set1_pd(-0.0)),
             ))
         }
-    }
-    #[inline(always)]
-    unsafe fn min(self, o: Self) -> Self {
-        unsafe { _mm512_min_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn max(self, o: Self) -> Self {
-        unsafe { _mm512_max_pd(self, o) }
     }
     #[inline(always)]
     unsafe fn select_gt(self, t: Self, a: Self, b: Self) -> Self {
@@ -213,38 +214,18 @@ impl Vector for __m512d {
 #[cfg(target_arch = "x86_64")]
 impl Vector for __m256d {
     const LANES: usize = 4;
-    #[inline(always)]
-    unsafe fn splat(x: f64) -> Self {
-        // SAFETY: by the caller (likewise below).
-        unsafe { _mm256_set1_pd(x) }
-    }
-    #[inline(always)]
-    unsafe fn add(self, o: Self) -> Self {
-        unsafe { _mm256_add_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn sub(self, o: Self) -> Self {
-        unsafe { _mm256_sub_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn mul(self, o: Self) -> Self {
-        unsafe { _mm256_mul_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn div(self, o: Self) -> Self {
-        unsafe { _mm256_div_pd(self, o) }
-    }
+    simple_ops!(
+        _mm256_set1_pd,
+        _mm256_add_pd,
+        _mm256_sub_pd,
+        _mm256_mul_pd,
+        _mm256_div_pd,
+        _mm256_min_pd,
+        _mm256_max_pd
+    );
     #[inline(always)]
     unsafe fn neg(self) -> Self {
         unsafe { _mm256_xor_pd(self, _mm256_set1_pd(-0.0)) }
-    }
-    #[inline(always)]
-    unsafe fn min(self, o: Self) -> Self {
-        unsafe { _mm256_min_pd(self, o) }
-    }
-    #[inline(always)]
-    unsafe fn max(self, o: Self) -> Self {
-        unsafe { _mm256_max_pd(self, o) }
     }
     #[inline(always)]
     unsafe fn select_gt(self, t: Self, a: Self, b: Self) -> Self {

@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::expm1::{exp_m1, exp_m1_lanes};
+use super::expm1::exp_m1;
 use crate::units::CS2;
 
 /// A parameter of a [`Potential`] (or the coupling strength G) outside its allowed range, or a
@@ -430,15 +430,7 @@ impl Potential {
                     out.copy_from_slice(&super::expm1::psi_exponential_8(r8, psi0, rho0));
                     return out;
                 }
-                let mut t = [0.0; N];
-                for l in 0..N {
-                    t[l] = -rho[l] / rho0;
-                }
-                let mut out = exp_m1_lanes(&t);
-                for v in out.iter_mut() {
-                    *v *= -psi0;
-                }
-                out
+                super::expm1::psi_exponential_lanes(rho, psi0, rho0)
             }
             _ => rho.map(|r| self.psi(r, g)),
         }

@@ -101,11 +101,16 @@ pub(crate) fn psi_exponential_8(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8
             Isa::Portable => {}
         }
     }
-    psi8_portable(rho, psi0, rho0)
+    psi_exponential_lanes(rho, psi0, rho0)
 }
 
-/// [`psi_exponential_8`] without vector intrinsics.
-fn psi8_portable(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
+/// ψ(ρ) = −ψ0 expm1(−ρ/ρ0) of `N` densities without vector intrinsics ([`exp_m1_lanes`]).
+#[inline(always)]
+pub(crate) fn psi_exponential_lanes<const N: usize>(
+    rho: &[f64; N],
+    psi0: f64,
+    rho0: f64,
+) -> [f64; N] {
     let t = rho.map(|r| -r / rho0);
     exp_m1_lanes(&t).map(|v| v * -psi0)
 }
@@ -193,7 +198,7 @@ mod tests {
                 rho[6] = -0.0;
                 rho[7] = 0.0;
             }
-            let a = psi8_portable(&rho, psi0, rho0);
+            let a = psi_exponential_lanes(&rho, psi0, rho0);
             let b = psi_exponential_8(&rho, psi0, rho0);
             for l in 0..8 {
                 assert_eq!(a[l].to_bits(), b[l].to_bits(), "rho = {}", rho[l]);
