@@ -126,6 +126,7 @@ pub fn run(inp: &BenchInput) -> Result<Report, CouplingError> {
     let split = timed_steps(&mut sys, inp.steps)?;
     let mut r = Report::new("bench-coupled");
     split.report(&mut r, grid.n());
+    report_links(&mut r, &split, &sys);
     r.metric("grains", grains as u64)
         .metric("mass_drift", sys.mass_drift());
     r.check_max("coupling_fraction", split.coupling_fraction(), 0.5);
@@ -200,6 +201,23 @@ impl Split {
             )
             .metric("mlups", nodes as f64 / (self.lbm * 1e3));
     }
+}
+
+/// The links of the last step's first staging and the core time per link of the
+/// step's two stagings (`bounce_back` × threads / links): the figure the coupling
+/// fraction scales with.
+fn report_links<L: Lattice, T: Real>(r: &mut Report, split: &Split, sys: &CoupledSystem<L, T>) {
+    let links: usize = sys
+        .fluid
+        .staged_links()
+        .iter()
+        .map(|p| p.links().len())
+        .sum();
+    let threads = rayon::current_num_threads() as f64;
+    r.metric("links", links as u64).metric(
+        "staging_ns_per_link",
+        split.bounce_back * 1e6 * threads / links.max(1) as f64,
+    );
 }
 
 /// Both benchmarks' pore liquid: the Shan–Chen liquid at rest at density `rho_l` (lattice)
@@ -368,6 +386,7 @@ fn run_packed(inp: &BenchInput) -> Result<Report, CouplingError> {
     let count = |f: u8| flags.iter().filter(|&&v| v == f).count() as u64;
     let mut r = Report::new("bench-coupled-packed");
     split.report(&mut r, grid.n());
+    report_links(&mut r, &split, &sys);
     r.metric("grains", grains as u64)
         .metric("plain_nodes", count(0))
         .metric("near_nodes", count(1))

@@ -385,7 +385,7 @@ impl FluidGrainCoupling {
 
     /// Stages 2 and 4 ([`crate::link_pass`]): the fluid's first staging of the step
     /// ([`Fluid::prepare_with`]) sums the momentum exchange with the populations the
-    /// coming bounce-back reflects, link by link as it stages them; then one pass over
+    /// coming bounce-back reflects, node by node as it stages them; then one pass over
     /// the links sums the Shan–Chen force between the fluid and each grain's solid nodes
     /// from the ψ that staging produced.
     fn exchange<L: Lattice, T: Real>(&mut self, fluid: &mut Fluid<L, T>, times: &mut StageTimes) {

@@ -15,19 +15,25 @@
 //! pass ([`shan_chen`]). Each plane sums into its
 //! own small accumulators (one per grain it touches, nodes in index order, links
 //! ascending); the planes' accumulators are then added grain by grain in plane order
-//! ([`reduce`]). So the result does not depend on the thread count; it differs from the
-//! per-grain sums only by the association of the additions (round-off;
-//! `tests/link_pass_reference.rs`).
+//! ([`reduce`]). So the result does not depend on the thread count.
+//!
+//! The staging hands over each fluid node's links towards one grain as a group
+//! ([`LinkGroup`]), with the lever r_x from the grain's centre to the node. A link's
+//! lever to its midpoint is r_x + e_j/2 (j the direction towards the solid), and every
+//! term that acts along e_j has no torque about the node (e_j × e_j = 0): the Ladd
+//! exchange's torque is r_x × (the group's force), the Shan–Chen geometry's torque
+//! r_x × Σ w_j e_j, and |r × e_j|² = |r_x × e_j|² in the drag — one cross product per
+//! group, not per link. The result differs from the per-grain sums (lever per link
+//! midpoint) only in round-off (`tests/link_pass_reference.rs`).
 
 use rayon::prelude::*;
 
-use quicksand_lbm::boundary::bounce_back::{LinkAt, LinkHook, LinkPlane, PsiRow};
+use quicksand_lbm::boundary::bounce_back::{LinkGroup, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
+use quicksand_lbm::lattice::CS2;
 use quicksand_lbm::{Grid, Lattice, Real};
 
-use crate::momentum_exchange::{
-    cross, lever, link_midpoint, link_terms_at, Exchange, MomentumRule,
-};
+use crate::momentum_exchange::{cross, lever, link_midpoint, Exchange, MomentumRule};
 use crate::shan_chen_solid;
 
 /// What one grain receives from the links of one plane.
@@ -126,16 +132,14 @@ pub(crate) struct ExchangeHook {
 }
 
 /// A fluid node's Shan–Chen sums towards one grain, Σ w_i e_i and Σ r × w_i e_i over its
-/// links (r: lever to the link midpoint), waiting for the node's ψ: the force of the
+/// links (r: lever to the link midpoint; the sum is r_x × Σ w_i e_i), waiting for the node's ψ: the force of the
 /// links is G (ψ_x − ψ_ref) ψ_w times the first, its torque the same factor times the
 /// second ([`ExchangeHook`] with the solid force fused).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ScPending {
     x: usize,
     grain: u32,
-    /// Σ w_i e_i (0..3) and Σ r × w_i e_i (3..6), in one array so that each link's update
-    /// is one load and one store of the same width (the two halves updated apart made the
-    /// next link's load wait on a store it could not forward).
+    /// Σ w_i e_i (0..3) and Σ r × w_i e_i (3..6) over the links of one group.
     sums: [f64; 6],
 }
 
@@ -143,8 +147,8 @@ pub(crate) struct ScPending {
 pub(crate) struct ExchangeScratch {
     /// Grain → its accumulator in the current plane.
     slot: Vec<u32>,
-    /// The current row's Shan–Chen sums, one per (node, grain) in link order; the last
-    /// one still open.
+    /// The current row's Shan–Chen sums, one per group of links (node and grain), in
+    /// staging order.
     sc: Vec<ScPending>,
 }
 
@@ -164,55 +168,72 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     }
 
     #[inline(always)]
-    fn link(&self, scratch: &mut ExchangeScratch, plane: &mut PlaneAcc, l: &LinkAt) {
+    fn group(&self, scratch: &mut ExchangeScratch, plane: &mut PlaneAcc, g: &LinkGroup<'_>) {
         let lp = &self.params;
-        let Some(p) = lp.grain(l.body) else {
+        let Some(p) = lp.grain(g.body) else {
             return;
         };
-        let acc = acc_of(plane, &mut scratch.slot, p);
-        // The link towards the solid: direction i = dir̄, the population f*_i(x) = f_out.
-        let i = L::OPP[l.dir];
         // The reference fluid is liquid water without gas: the gas's links take none.
-        let rho_ref = if l.gas { 0.0 } else { lp.rho_ref };
-        let (dp, dr) = link_terms_at::<L>(
-            l.wall_velocity,
-            l.bounced,
-            l.lever,
-            l.rho,
-            l.f_out,
-            i,
-            lp.rule,
-            rho_ref,
-        );
-        let t = cross(l.lever, dp);
-        for c in 0..3 {
-            acc.force[c] += dp[c];
-            acc.torque[c] += t[c];
+        let rho_ref = if g.gas { 0.0 } else { lp.rho_ref };
+        let galilean = lp.rule == MomentumRule::GalileanInvariant;
+        let r = g.lever;
+        // Per link j (towards the solid, j = dir̄; f*_j(x) = f_out, f_back the value that
+        // comes back) the exchange ΔP_j = e_j (f_out + f_back − 2 w_j ρ_ref)
+        // [− u_b (f_out − f_back), Wen et al.]: the part along e_j summed over the group
+        // (its torque about the centre is r_x × that sum, since the lever to the link's
+        // midpoint is r_x + e_j/2 and e_j × e_j = 0), the Galilean part with its own
+        // lever and midpoint velocity u_x + ½ ω × e_j.
+        let mut along = [0.0; 3];
+        let mut across = [0.0; 3];
+        let mut across_torque = [0.0; 3];
+        // Σ w_j e_j (the Shan–Chen force's geometry), Σ w_j |e_j|², Σ w_j |r_x × e_j|².
+        let mut we = [0.0; 3];
+        let mut w_ee = 0.0;
+        let mut w_re = 0.0;
+        for (l, &f_back) in g.links.iter().zip(g.bounced) {
+            let j = L::OPP[l.dir()];
+            let e = L::EF[j];
+            let w = L::W[j];
+            let f_out = l.f_out();
+            let s = f_out + f_back - 2.0 * w * rho_ref;
+            for c in 0..3 {
+                along[c] += e[c] * s;
+                we[c] += w * e[c];
+            }
+            if galilean {
+                let oe = cross(g.omega, e);
+                let k = f_out - f_back;
+                let dp = [0, 1, 2].map(|c| -(g.wall_velocity[c] + 0.5 * oe[c]) * k);
+                let t = cross([0, 1, 2].map(|c| r[c] + 0.5 * e[c]), dp);
+                for c in 0..3 {
+                    across[c] += dp[c];
+                    across_torque[c] += t[c];
+                }
+            }
+            let re = cross(r, e);
+            w_ee += w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+            w_re += w * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
         }
-        acc.drag[0] += dr[0];
-        acc.drag[1] += dr[1];
+        let t = cross(r, along);
+        let acc = acc_of(plane, &mut scratch.slot, p);
+        for c in 0..3 {
+            acc.force[c] += along[c] + across[c];
+            acc.torque[c] += t[c] + across_torque[c];
+        }
+        // The isotropic drag's c_j = 2 w_j ρ / c_s².
+        let k = 2.0 * g.rho / CS2;
+        acc.drag[0] += k * w_ee;
+        acc.drag[1] += k * w_re;
         if self.shan_chen_g.is_some() {
-            // The Shan–Chen force G ψ_x w_i ψ_w e_i of this link (shan_chen_solid::
-            // link_force), with ψ_x to come: its geometric part, summed per node and grain.
-            let x = l.node[0];
-            let open = scratch
-                .sc
-                .last()
-                .is_some_and(|e| e.x == x && e.grain == p as u32);
-            if !open {
-                scratch.sc.push(ScPending {
-                    x,
-                    grain: p as u32,
-                    sums: [0.0; 6],
-                });
-            }
-            let e = scratch.sc.last_mut().expect("just pushed");
-            let we = L::EF[i].map(|c| L::W[i] * c);
-            let tw = cross(l.lever, we);
-            let add = [we[0], we[1], we[2], tw[0], tw[1], tw[2]];
-            for (s, a) in e.sums.iter_mut().zip(add) {
-                *s += a;
-            }
+            // The Shan–Chen force G ψ_x w_j ψ_w e_j of the links (shan_chen_solid::
+            // link_force), with ψ_x to come: its geometric part, Σ w_j e_j and its torque
+            // r_x × Σ w_j e_j (the same e_j × e_j = 0).
+            let tw = cross(r, we);
+            scratch.sc.push(ScPending {
+                x: g.node[0],
+                grain: p as u32,
+                sums: [we[0], we[1], we[2], tw[0], tw[1], tw[2]],
+            });
         }
     }
 
@@ -258,31 +279,33 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
             || vec![u32::MAX; lp.count],
             |slot, rec| {
                 let mut plane = PlaneAcc::default();
-                for l in rec.links() {
-                    let Some(p) = lp.grain(l.body()) else {
+                for (grp, links) in rec.groups() {
+                    let Some(p) = lp.grain(grp.body()) else {
                         continue;
                     };
-                    // The link towards the solid: i = dir̄.
-                    let i = L::OPP[l.dir()];
-                    let [x, y, z] = l.node();
+                    let [x, y, z] = grp.node();
                     let acc = acc_of(&mut plane, slot, p);
                     let body = &inp.bodies[lp.first as usize + p];
-                    let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                    let px = inp.psi[g.idx(x, y, z)];
-                    let ps = inp.psi[l.solid(n)];
-                    let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
-                    let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
-                    if let Some((rho_g, g_wg)) = inp.gas {
-                        let cross_pair = px * rho_g[l.solid(n)] + rho_g[g.idx(x, y, z)] * ps;
-                        let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
-                        for c in 0..3 {
-                            fl[c] += fc[c];
+                    for l in links {
+                        // The link towards the solid: i = dir̄.
+                        let i = L::OPP[l.dir()];
+                        let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
+                        let px = inp.psi[g.idx(x, y, z)];
+                        let ps = inp.psi[l.solid(n)];
+                        let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
+                        let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
+                        if let Some((rho_g, g_wg)) = inp.gas {
+                            let cross_pair = px * rho_g[l.solid(n)] + rho_g[g.idx(x, y, z)] * ps;
+                            let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
+                            for c in 0..3 {
+                                fl[c] += fc[c];
+                            }
                         }
-                    }
-                    let t = cross(r, fl);
-                    for c in 0..3 {
-                        acc.sc_force[c] += fl[c];
-                        acc.sc_torque[c] += t[c];
+                        let t = cross(r, fl);
+                        for c in 0..3 {
+                            acc.sc_force[c] += fl[c];
+                            acc.sc_torque[c] += t[c];
+                        }
                     }
                 }
                 for (p, _) in &plane.accs {

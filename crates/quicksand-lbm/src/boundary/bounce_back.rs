@@ -10,7 +10,7 @@
 use rayon::prelude::*;
 
 use super::moving_wall::ladd_term;
-use super::BodyMotion;
+use super::{BodyMotion, FLUID};
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::prefetch::prefetch_lines;
@@ -55,36 +55,21 @@ pub(crate) struct Staging<'a> {
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
-/// One staged link as [`Restaging`] needs it (32 bytes): the solid slot written, the
-/// body that owns it, f*_ī(x), the node's density, the node x and the direction i the
-/// bounced population arrives along.
+/// One staged link as [`Restaging`] needs it (16 bytes): the solid slot written, the
+/// direction i the bounced population arrives along and f*_ī(x); its node, body and
+/// density are its group's ([`NodeLinks`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Relink {
     slot: u32,
-    body: u32,
+    dir: u32,
     f_out: f64,
-    rho: f64,
-    node: [u16; 3],
-    dir: u16,
 }
 
 impl Relink {
-    /// The fluid node x.
-    #[inline(always)]
-    pub fn node(&self) -> [usize; 3] {
-        self.node.map(usize::from)
-    }
-
     /// The direction i the bounced population arrives along (x − e_i is solid).
     #[inline(always)]
     pub fn dir(&self) -> usize {
         self.dir as usize
-    }
-
-    /// The owner of the solid node.
-    #[inline(always)]
-    pub fn body(&self) -> u32 {
-        self.body
     }
 
     /// The solid node x − e_i, in a grid of `n` nodes.
@@ -92,14 +77,54 @@ impl Relink {
     pub fn solid(&self, n: usize) -> usize {
         self.slot as usize - self.dir as usize * n
     }
+
+    /// f*_ī(x): the population that left x towards the solid.
+    #[inline(always)]
+    pub fn f_out(&self) -> f64 {
+        self.f_out
+    }
+}
+
+/// The links of one fluid node towards one body, as staged: a node's links by ascending
+/// direction, a new group wherever the owner changes along them (so a node next to two
+/// bodies has two or more groups).
+#[derive(Debug, Clone, Copy)]
+pub struct NodeLinks {
+    node: [u16; 3],
+    body: u32,
+    rho: f64,
+    /// The group's links in [`LinkPlane::links`].
+    start: u32,
+    end: u32,
+}
+
+impl NodeLinks {
+    /// The fluid node x.
+    #[inline(always)]
+    pub fn node(&self) -> [usize; 3] {
+        self.node.map(usize::from)
+    }
+
+    /// The owner of the links' solid nodes.
+    #[inline(always)]
+    pub fn body(&self) -> u32 {
+        self.body
+    }
+
+    /// The node's density Σ_k f*_k(x).
+    #[inline(always)]
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
 }
 
 /// The links of one plane z as staged, row by row: nodes in index order, each node's
-/// links by ascending direction.
+/// links by ascending direction, grouped by node and body ([`NodeLinks`]).
 #[derive(Debug, Default, Clone)]
 pub struct LinkPlane {
+    groups: Vec<NodeLinks>,
     links: Vec<Relink>,
-    /// Per row y: the range of its links in `links` (set for the rows staged).
+    /// Per row y: the range of its groups in `groups` (set for the rows staged).
     rows: Vec<(u32, u32)>,
 }
 
@@ -109,11 +134,18 @@ impl LinkPlane {
         &self.links
     }
 
-    /// The links recorded for row `y`.
+    /// The plane's groups in staging order, each with its links.
+    pub fn groups(&self) -> impl Iterator<Item = (&NodeLinks, &[Relink])> {
+        self.groups
+            .iter()
+            .map(|g| (g, &self.links[g.start as usize..g.end as usize]))
+    }
+
+    /// The groups recorded for row `y`.
     #[inline]
-    fn row(&self, y: usize) -> &[Relink] {
+    fn row(&self, y: usize) -> &[NodeLinks] {
         let (a, b) = self.rows[y];
-        &self.links[a as usize..b as usize]
+        &self.groups[a as usize..b as usize]
     }
 }
 
@@ -154,6 +186,7 @@ impl<'a> Staging<'a> {
         // SAFETY: plane z's record is this task's (the caller's contract).
         let rec = unsafe { &mut *self.record.0.add(z) };
         rec.links.clear();
+        rec.groups.clear();
         rec.rows.clear();
         rec.rows.resize(ny, (0, 0));
     }
@@ -221,29 +254,82 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     z: usize,
 ) {
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
-    for l in rs.planes[z].row(y) {
-        let body = &rs.bodies[l.body as usize];
-        let i = l.dir as usize;
+    let plane = &rs.planes[z];
+    for g in plane.row(y) {
+        let body = &rs.bodies[g.body as usize];
+        let links = &plane.links[g.start as usize..g.end as usize];
         // The same operations as `stage_row` with this motion.
-        let lever = if body.omega != [0.0; 3] {
-            body.lever(link_point::<L>(l.node(), i), dims)
-        } else {
-            [0.0; 3]
-        };
-        let (_, v) = bounced::<L>(body, lever, i, l.rho, l.f_out);
-        // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
-        unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
+        let wall = WallAt::new(body, g.node(), dims, false);
+        for l in links {
+            let v = wall.bounced::<L>(l.dir as usize, g.rho, l.f_out);
+            // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
+            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
+        }
     }
 }
 
-/// Work a coupling does on each link while the first staging of a step
-/// ([`crate::Fluid::prepare_with`]) has it at hand: called for every link of the rows
-/// near a solid as the link is staged (nodes in index order, links ascending), planes in
-/// parallel, each plane's result returned in plane order (so sums over planes in that
-/// order do not depend on the thread count).
+/// A body's wall as seen from one fluid node x: the lever from the body's centre to x
+/// (minimum image) and the wall velocity there, u_x = v + ω × r_x.
+///
+/// The moving-wall term of a link needs e_i·u_b at the link midpoint x − e_i/2, where
+/// u_b = u_x − ½ ω × e_i; since e_i·(ω × e_i) = 0, e_i·u_b = e_i·u_x: one wall velocity
+/// per node and body serves all of the node's links (equal up to round-off to the
+/// midpoint's; the lever and velocity are worked out once per group instead of per
+/// link). Both stagings take their values from here.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WallAt {
+    moving: bool,
+    /// r_x, when the body spins or the caller asked for it (else zero).
+    lever: [f64; 3],
+    /// u_x (zero for a body at rest).
+    velocity: [f64; 3],
+}
+
+impl WallAt {
+    /// The wall of `body` at node `at`; the lever is worked out for a spinning body, or
+    /// always with `lever` (a constant at each call).
+    #[inline(always)]
+    fn new(body: &BodyMotion, at: [usize; 3], dims: [f64; 3], lever: bool) -> Self {
+        let spinning = body.omega != [0.0; 3];
+        let moving = spinning || body.velocity != [0.0; 3];
+        let lever = if lever || spinning {
+            body.lever(at.map(|c| c as f64), dims)
+        } else {
+            [0.0; 3]
+        };
+        let velocity = if moving {
+            body.velocity_with_lever(lever)
+        } else {
+            [0.0; 3]
+        };
+        Self {
+            moving,
+            lever,
+            velocity,
+        }
+    }
+
+    /// The population that comes back along i: f*_ī(x) = `f_out`, plus the moving-wall
+    /// term for a moving body.
+    #[inline(always)]
+    fn bounced<L: Lattice>(&self, i: usize, rho: f64, f_out: f64) -> f64 {
+        if self.moving {
+            f_out + ladd_term::<L>(i, rho, self.velocity)
+        } else {
+            f_out
+        }
+    }
+}
+
+/// Work a coupling does on the links while the first staging of a step
+/// ([`crate::Fluid::prepare_with`]) has them at hand: called for every group of links
+/// (one fluid node's links towards one body, [`LinkGroup`]) of the rows near a solid as
+/// the group is staged (nodes in index order, links ascending), planes in parallel, each
+/// plane's result returned in plane order (so sums over planes in that order do not
+/// depend on the thread count).
 pub trait LinkHook<L: Lattice, T: Real>: Sync {
-    /// Whether [`LinkHook::link`] does anything (the staging then works out the lever
-    /// and wall velocity of every link for it).
+    /// Whether [`LinkHook::group`] does anything (the staging then works out the lever of
+    /// every group for it).
     const ACTIVE: bool = true;
     /// Per-thread scratch, reused across the planes a thread visits.
     type Scratch: Send;
@@ -251,7 +337,7 @@ pub trait LinkHook<L: Lattice, T: Real>: Sync {
     type Plane: Send;
     fn scratch(&self) -> Self::Scratch;
     fn plane(&self) -> Self::Plane;
-    fn link(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, link: &LinkAt);
+    fn group(&self, scratch: &mut Self::Scratch, plane: &mut Self::Plane, group: &LinkGroup<'_>);
     /// Called for each row near a solid once its ψ is computed, when the solids' ψ is the
     /// constant ψ(ρ_w) (Shan–Chen with `rho_wall` ≥ 0; not for neutral wetting, whose
     /// wall ψ follows from the whole pass).
@@ -270,7 +356,7 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for NoHook {
     fn scratch(&self) {}
     fn plane(&self) {}
     #[inline(always)]
-    fn link(&self, _: &mut (), _: &mut (), _: &LinkAt) {}
+    fn group(&self, _: &mut (), _: &mut (), _: &LinkGroup<'_>) {}
     fn end_plane(&self, _: &mut (), _: &mut ()) {}
 }
 
@@ -283,24 +369,25 @@ pub struct PsiRow<'a> {
     pub psi_wall: f64,
 }
 
-/// One bounce-back link as staged: fluid node `node`, the direction `dir` along which
-/// the bounced population arrives (source node x − e_dir solid, owned by `body`), the
-/// population f*_{dir̄}(x) that leaves towards the solid, the node's density
-/// Σ_k f*_k(x), the lever from the body's centre to the link midpoint x − e_dir/2
-/// (minimum image) and the wall velocity there (zero for a body at rest).
+/// One fluid node's bounce-back links towards one body, as staged: fluid node `node`,
+/// the owner `body` of the links' solid nodes, the node's density Σ_k f*_k(x), the lever
+/// r_x from the body's centre to x (minimum image; a link's lever to its midpoint
+/// x − e_i/2 is r_x − e_i/2), the body's velocity there u_x = v + ω × r_x and its ω
+/// (zero for a body at rest), and per link (direction i along which the bounced
+/// population arrives, x − e_i solid; f*_ī(x) that leaves towards the solid) the value
+/// that comes back from the wall, f*_ī(x) + the moving-wall term.
 #[derive(Debug, Clone, Copy)]
-pub struct LinkAt {
+pub struct LinkGroup<'a> {
     pub node: [usize; 3],
-    pub dir: usize,
     pub body: u32,
-    pub f_out: f64,
     pub rho: f64,
     pub lever: [f64; 3],
     pub wall_velocity: [f64; 3],
-    /// The staged value f*_{dir̄}(x) + the moving-wall term: the population that comes
-    /// back from the wall.
-    pub bounced: f64,
-    /// Whether the link is the gas component's (a fluid with gas stages the water's
+    pub omega: [f64; 3],
+    pub links: &'a [Relink],
+    /// Per link, the population that comes back from the wall.
+    pub bounced: &'a [f64],
+    /// Whether the links are the gas component's (a fluid with gas stages the water's
     /// links, then the gas's; `rho`, `f_out` and `bounced` are then the gas's).
     pub gas: bool,
 }
@@ -309,7 +396,7 @@ pub struct LinkAt {
 /// fluid node x next to a solid and each of its links i (source s = x − e_i solid, bit i
 /// of `links[x]`), writes f*_ī(x) plus the moving-wall term of the body
 /// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
-/// ρ(x) = Σ_k f*_k(x) (summed in k order) goes to `near_rho[x]`, for the momentum
+/// ρ(x) = Σ_k f*_k(x) ([`node_density`]) goes to `near_rho[x]`, for the momentum
 /// exchange. Every link is recorded ([`Relink`]) for the step's [`Restaging`] once the
 /// bodies' motions changed. The stream–collide step and the ψ pass then pull every fluid
 /// node alike, with no bounce-back branch; the ψ pass stages row by row itself (its
@@ -387,7 +474,10 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     }
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
-    let start = rec.links.len() as u32;
+    let start = rec.groups.len() as u32;
+    // The values that come back, per link of the open group (a node has at most Q − 1
+    // links).
+    let mut bounced = [0.0f64; Q_MAX];
     for x in 0..grid.nx {
         let id = base + x;
         // Links are set only at fluid nodes next to a solid.
@@ -397,79 +487,103 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         }
         // SAFETY: a slot of fluid node `id`, which no staging writes.
         let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
+        let rho = node_density::<L>(column);
         // SAFETY: node `id` belongs to this task's row.
-        let rho: f64 = (0..L::Q).map(column).sum();
         unsafe { st.near_rho.write(id, rho) };
+        let node = [x, y, z];
+        // The open group: its body, wall and first link.
+        let mut b = FLUID;
+        let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
+        let mut first = rec.links.len();
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
             let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
             let si = rows[i] + xs;
-            let b = owner[si - i * n];
-            let body = &st.bodies[b as usize];
-            let f_out = column(L::OPP[i]);
-            // f*_ī(x) plus, for a moving body, the moving-wall term at the link midpoint
-            // (the lever is needed there only for a spinning body, or by the hook).
-            let lever = if H::ACTIVE || body.omega != [0.0; 3] {
-                body.lever(link_point::<L>([x, y, z], i), dims)
-            } else {
-                [0.0; 3]
-            };
-            let (wall_velocity, v) = bounced::<L>(body, lever, i, rho, f_out);
-            if H::ACTIVE {
-                let link = LinkAt {
-                    node: [x, y, z],
-                    dir: i,
-                    body: b,
-                    f_out,
-                    rho,
-                    lever,
-                    wall_velocity,
-                    bounced: v,
-                    gas: st.gas,
-                };
-                hook.link(scratch, plane, &link);
+            let owner_i = owner[si - i * n];
+            if owner_i != b {
+                if b != FLUID {
+                    close_group(
+                        rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
+                    );
+                }
+                b = owner_i;
+                wall = WallAt::new(&st.bodies[b as usize], node, dims, H::ACTIVE);
+                first = rec.links.len();
             }
+            let f_out = column(L::OPP[i]);
+            let v = wall.bounced::<L>(i, rho, f_out);
+            bounced[rec.links.len() - first] = v;
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             unsafe { pops.write(si, T::from_f64(v)) };
             rec.links.push(Relink {
                 slot: si as u32,
-                body: b,
+                dir: i as u32,
                 f_out,
-                rho,
-                node: [x as u16, y as u16, z as u16],
-                dir: i as u16,
             });
         }
+        close_group(
+            rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
+        );
     }
-    rec.rows[y] = (start, rec.links.len() as u32);
+    rec.rows[y] = (start, rec.groups.len() as u32);
 }
 
-/// The wall velocity at a link of `body` (lever `lever` to its midpoint; zero unless the
-/// body spins) and the population that comes back along i: f*_ī(x) = `f_out`, plus the
-/// moving-wall term for a moving body. Both stagings take their values from here.
+/// Σ_k f*_k(x) of a node whose population k is `column(k)`, in four interleaved partial
+/// sums (k mod 4) added pairwise: a dependency chain of Q/4 + 2 additions instead of
+/// Q − 1 before the node's links can use it.
 #[inline(always)]
-fn bounced<L: Lattice>(
-    body: &BodyMotion,
-    lever: [f64; 3],
-    i: usize,
+fn node_density<L: Lattice>(column: impl Fn(usize) -> f64) -> f64 {
+    let mut s = [0.0f64; 4];
+    for k in 0..L::Q {
+        s[k % 4] += column(k);
+    }
+    (s[0] + s[1]) + (s[2] + s[3])
+}
+
+/// Records the group of links `first..` of node `node` towards body `b` and hands it to
+/// the hook.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn close_group<L: Lattice, T: Real, H: LinkHook<L, T>>(
+    rec: &mut LinkPlane,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    st: &Staging<'_>,
+    wall: &WallAt,
+    bounced: &[f64; Q_MAX],
+    node: [usize; 3],
+    b: u32,
     rho: f64,
-    f_out: f64,
-) -> ([f64; 3], f64) {
-    if body.velocity != [0.0; 3] || body.omega != [0.0; 3] {
-        let u = body.velocity_with_lever(lever);
-        (u, f_out + ladd_term::<L>(i, rho, u))
-    } else {
-        ([0.0; 3], f_out)
+    first: usize,
+) {
+    let end = rec.links.len();
+    rec.groups.push(NodeLinks {
+        node: node.map(|c| c as u16),
+        body: b,
+        rho,
+        start: first as u32,
+        end: end as u32,
+    });
+    if H::ACTIVE {
+        hook.group(
+            scratch,
+            plane,
+            &LinkGroup {
+                node,
+                body: b,
+                rho,
+                lever: wall.lever,
+                wall_velocity: wall.velocity,
+                omega: st.bodies[b as usize].omega,
+                links: &rec.links[first..end],
+                bounced: &bounced[..end - first],
+                gas: st.gas,
+            },
+        );
     }
-}
-
-/// The midpoint x − e_i/2 of the link along which a population arrives at `at`.
-#[inline(always)]
-fn link_point<L: Lattice>(at: [usize; 3], i: usize) -> [f64; 3] {
-    let e = L::EF[i];
-    [0, 1, 2].map(|c| at[c] as f64 - 0.5 * e[c])
 }
 
 /// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's link masks and
