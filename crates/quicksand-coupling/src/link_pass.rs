@@ -286,16 +286,19 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
                     let [x, y, z] = grp.node();
                     let acc = acc_of(&mut plane, slot, p);
                     let body = &inp.bodies[lp.first as usize + p];
+                    // The node's own fields, once for its links.
+                    let id = g.idx(x, y, z);
+                    let px = inp.psi[id];
+                    let gx = inp.gas.map_or(0.0, |(rho_g, _)| rho_g[id]);
                     for l in links {
                         // The link towards the solid: i = dir̄.
                         let i = L::OPP[l.dir()];
                         let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                        let px = inp.psi[g.idx(x, y, z)];
                         let ps = inp.psi[l.solid(n)];
                         let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
                         let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
                         if let Some((rho_g, g_wg)) = inp.gas {
-                            let cross_pair = px * rho_g[l.solid(n)] + rho_g[g.idx(x, y, z)] * ps;
+                            let cross_pair = px * rho_g[l.solid(n)] + gx * ps;
                             let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
                             for c in 0..3 {
                                 fl[c] += fc[c];

@@ -334,37 +334,6 @@ pub(crate) fn link_terms<L: Lattice>(
         [0.0; 3]
     };
     let f_back = bounced::<L>(ub, moving, rho, fi, i);
-    link_terms_at::<L>(ub, f_back, r, rho, fi, i, rule, rho_ref)
-}
-
-/// The population f*_i(x) = `fi` that left towards the solid along e_i, as it comes back:
-/// fi − 2 w_i ρ (e_i·u_b)/c_s² for a moving body, fi otherwise — the bits of the
-/// staging's value (`bounce_back`: f_ī + 2 w ρ (e_ī·u_b)/c_s², e_ī = −e_i).
-#[inline(always)]
-pub(crate) fn bounced<L: Lattice>(ub: [f64; 3], moving: bool, rho: f64, fi: f64, i: usize) -> f64 {
-    if moving {
-        let e = L::EF[i];
-        let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
-        fi - 2.0 * L::W[i] * rho * eu / CS2
-    } else {
-        fi
-    }
-}
-
-/// [`link_terms`] with the wall velocity u_b at the link midpoint and the population
-/// coming back from the wall, `f_back` ([`bounced`]), known.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn link_terms_at<L: Lattice>(
-    ub: [f64; 3],
-    f_back: f64,
-    r: [f64; 3],
-    rho: f64,
-    fi: f64,
-    i: usize,
-    rule: MomentumRule,
-    rho_ref: f64,
-) -> ([f64; 3], [f64; 2]) {
     let e = L::EF[i];
     // Minus the exchange of a uniform fluid at rest at ρ_ref (CouplingParams).
     let background = 2.0 * L::W[i] * rho_ref;
@@ -384,4 +353,20 @@ pub(crate) fn link_terms_at<L: Lattice>(
             ci * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]),
         ],
     )
+}
+
+/// The population f*_i(x) = `fi` that left towards the solid along e_i, as it comes back:
+/// fi − 2 w_i ρ (e_i·u_b)/c_s² for a moving body, fi otherwise: the staging's value
+/// (`bounce_back`: f_ī + 2 w ρ (e_ī·u_b)/c_s², e_ī = −e_i) up to round-off — the staging
+/// takes e_ī·u at the node, equal to e_ī·u_b at the midpoint, and 2 w/c_s² from a table;
+/// this per-grain reference keeps the midpoint's form.
+#[inline(always)]
+pub(crate) fn bounced<L: Lattice>(ub: [f64; 3], moving: bool, rho: f64, fi: f64, i: usize) -> f64 {
+    if moving {
+        let e = L::EF[i];
+        let eu = e[0] * ub[0] + e[1] * ub[1] + e[2] * ub[2];
+        fi - 2.0 * L::W[i] * rho * eu / CS2
+    } else {
+        fi
+    }
 }

@@ -110,12 +110,6 @@ impl NodeLinks {
     pub fn body(&self) -> u32 {
         self.body
     }
-
-    /// The node's density Σ_k f*_k(x).
-    #[inline(always)]
-    pub fn rho(&self) -> f64 {
-        self.rho
-    }
 }
 
 /// The links of one plane z as staged, row by row: nodes in index order, each node's
