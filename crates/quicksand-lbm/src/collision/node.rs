@@ -26,25 +26,7 @@ pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize>(
     rho: &mut [f64; W],
     u_phys: &mut [[f64; W]; 3],
 ) {
-    let mut j = [[0.0f64; W]; 3];
-    *rho = [0.0; W];
-    for i in 0..L::Q {
-        for l in 0..W {
-            rho[l] += f[i][l];
-        }
-        for c in 0..3 {
-            let e = L::E[i][c];
-            if e == 1 {
-                for l in 0..W {
-                    j[c][l] += f[i][l];
-                }
-            } else if e == -1 {
-                for l in 0..W {
-                    j[c][l] -= f[i][l];
-                }
-            }
-        }
-    }
+    let j = moments::<L, W>(f, rho);
     let mut inv_rho = [0.0f64; W];
     for l in 0..W {
         inv_rho[l] = 1.0 / rho[l];
@@ -125,6 +107,55 @@ pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize>(
         let (lo, hi) = f.split_at_mut(o);
         relax_pair::<FORCING, W>(&mut lo[i], &mut hi[0], L::E[i], L::W[i], &ctx);
     }
+}
+
+/// ρ = f_0 + Σ (f_i + f_ī) and j = Σ e_i (f_i − f_ī) over the direction pairs (i < ī)
+/// of a chunk, into `rho`; returns j. Every kernel path sums in this order, so that they
+/// give the same bits:
+/// - ρ: four partial sums, s_0 = f_0 and s_1 = s_2 = s_3 = 0, pair (i, ī) added to
+///   s_(i mod 4), then ρ = (s_0 + s_1) + (s_2 + s_3);
+/// - j_c: two, a_0 = a_1 = 0, pair (i, ī) with e_ic ≠ 0 adding e_ic (f_i − f_ī) to
+///   a_(i mod 2), then j_c = a_0 + a_1.
+///
+/// The collision is bound by the latency of its dependency chains more than by its
+/// arithmetic or memory: a serial sum over the Q directions (3 cycles per addition) held
+/// back 1/ρ and everything after it (`bench lbm`, D3Q15 f64 on Zen 3, README
+/// *Performance*, session 20).
+#[inline(always)]
+fn moments<L: Lattice, const W: usize>(f: &Chunk<W>, rho: &mut [f64; W]) -> [[f64; W]; 3] {
+    let mut rs = [f[0], [0.0; W], [0.0; W], [0.0; W]];
+    let mut js = [[[0.0f64; W]; 2]; 3];
+    for i in 1..L::Q {
+        let o = L::OPP[i];
+        if o < i {
+            continue;
+        }
+        for l in 0..W {
+            rs[i % 4][l] += f[i][l] + f[o][l];
+        }
+        for c in 0..3 {
+            let e = L::E[i][c];
+            let a = &mut js[c][i % 2];
+            for l in 0..W {
+                let m = f[i][l] - f[o][l];
+                if e == 1 {
+                    a[l] += m;
+                } else if e == -1 {
+                    a[l] -= m;
+                }
+            }
+        }
+    }
+    for l in 0..W {
+        rho[l] = (rs[0][l] + rs[1][l]) + (rs[2][l] + rs[3][l]);
+    }
+    js.map(|[a, b]| {
+        let mut s = [0.0f64; W];
+        for l in 0..W {
+            s[l] = a[l] + b[l];
+        }
+        s
+    })
 }
 
 /// Per-lane quantities shared by all direction pairs of a chunk.

@@ -547,18 +547,33 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
     unsafe {
         let zero = V::splat(0.0);
         let k = |x: f64| V::splat(x);
-        let mut rho = zero;
-        let mut j = [zero; 3];
-        unrolled!(i in 0..L::Q => {
-            rho = rho.add(v[i]);
-            for c in 0..3 {
-                match L::E[i][c] {
-                    1 => j[c] = j[c].add(v[i]),
-                    -1 => j[c] = j[c].sub(v[i]),
-                    _ => {}
+        // ρ and j from the direction pairs, in the partial sums of
+        // [`super::node::collide`] (j's first terms taken as they are, equal to 0 ± m but
+        // for the sign of a zero; the flags fold away in the unrolled code).
+        let mut rs = [v[0], zero, zero, zero];
+        let mut js = [[zero; 2]; 3];
+        let mut open = [[false; 2]; 3];
+        unrolled!(i in 1..L::Q => {
+            let o = L::OPP[i];
+            if o > i {
+                let p = v[i].add(v[o]);
+                let m = v[i].sub(v[o]);
+                rs[i % 4] = rs[i % 4].add(p);
+                for c in 0..3 {
+                    let (a, h) = (&mut js[c][i % 2], &mut open[c][i % 2]);
+                    match (L::E[i][c], *h) {
+                        (1, true) => *a = a.add(m),
+                        (-1, true) => *a = a.sub(m),
+                        (1, false) => *a = m,
+                        (-1, false) => *a = zero.sub(m),
+                        _ => continue,
+                    }
+                    *h = true;
                 }
             }
         });
+        let rho = rs[0].add(rs[1]).add(rs[2].add(rs[3]));
+        let j = js.map(|[a, b]| a.add(b));
         let inv_rho = k(1.0).div(rho);
         let mut fo = [zero; 3];
         if FORCING != NONE {
