@@ -547,9 +547,9 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
     unsafe {
         let zero = V::splat(0.0);
         let k = |x: f64| V::splat(x);
-        // ρ and j from the direction pairs, in the partial sums of
-        // [`super::node::collide`] (j's first terms taken as they are, equal to 0 ± m but
-        // for the sign of a zero; the flags fold away in the unrolled code).
+        // ρ and j from the direction pairs, in the partial sums of the portable kernel
+        // (`node::moments`; j's first terms taken as they are, equal to 0 ± m but for
+        // the sign of a zero; the flags fold away in the unrolled code).
         let mut rs = [v[0], zero, zero, zero];
         let mut js = [[zero; 2]; 3];
         let mut open = [[false; 2]; 3];
