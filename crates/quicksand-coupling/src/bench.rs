@@ -214,10 +214,14 @@ fn report_links<L: Lattice, T: Real>(r: &mut Report, split: &Split, sys: &Couple
         .map(|p| p.links().len())
         .sum();
     let threads = rayon::current_num_threads() as f64;
-    r.metric("links", links as u64).metric(
-        "staging_ns_per_link",
-        split.bounce_back * 1e6 * threads / links.max(1) as f64,
-    );
+    // Since the run's start (its set-up's stagings included).
+    let (staged, reused) = sys.fluid.link_planes_staged();
+    r.metric("links", links as u64)
+        .metric(
+            "staging_ns_per_link",
+            split.bounce_back * 1e6 * threads / links.max(1) as f64,
+        )
+        .metric("planes_reusing_links", reused as f64 / staged.max(1) as f64);
 }
 
 /// Both benchmarks' pore liquid: the Shan–Chen liquid at rest at density `rho_l` (lattice)

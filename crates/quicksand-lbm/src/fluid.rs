@@ -162,10 +162,15 @@ pub struct Fluid<L: Lattice, T: Real> {
     restage: bool,
     /// Thread-summed time spent staging the bounce-back, s (cumulative).
     staging_busy_s: f64,
+    /// Plane stagings so far, and those of them that reused the plane's record.
+    planes_staged: [u64; 2],
     /// Density Σ f* of each fluid node next to a solid, from the last staging.
     near_rho: Vec<f64>,
-    /// The links of the last staging, plane by plane, for the step's restaging.
+    /// The links of the last staging, plane by plane, for the step's restaging (and
+    /// the next staging's, where still current: [`LinkPlane::invalidate`]).
     staged_links: Vec<LinkPlane>,
+    /// Whether a staging may reuse a plane's record ([`Fluid::set_link_record_reuse`]).
+    reuse_records: bool,
     rho: Vec<f64>,
     u: Vec<[f64; 3]>,
     /// The gas component, when [`ShanChen::gas`] is set.
@@ -218,8 +223,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             prepared: false,
             restage: false,
             staging_busy_s: 0.0,
+            planes_staged: [0; 2],
             near_rho: vec![0.0; n],
             staged_links: vec![LinkPlane::default(); grid.nz],
+            reuse_records: true,
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
             gas: params
@@ -443,8 +450,33 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             .any(|&f| f != stream_collide::PLAIN);
     }
 
+    /// Whether a staging may take the links of a plane whose nodes' flags did not change
+    /// since the last staging from that staging's record (`bounce_back::reuse_row`, the
+    /// default) instead of decoding the link masks and owners again: the same bits
+    /// either way (`tests/link_record_reuse.rs`); off, every staging starts afresh.
+    pub fn set_link_record_reuse(&mut self, on: bool) {
+        self.reuse_records = on;
+    }
+
+    /// How many plane stagings (water and gas each count) there have been, and how many
+    /// of them took the plane's links from its record ([`Fluid::set_link_record_reuse`]).
+    pub fn link_planes_staged(&self) -> (u64, u64) {
+        (self.planes_staged[0], self.planes_staged[1])
+    }
+
+    /// Marks the link records of plane `z` (the water's and the gas's) as stale.
+    fn invalidate_plane(&mut self, z: usize) {
+        self.staged_links[z].invalidate();
+        if let Some(gas) = self.gas.as_mut() {
+            gas.staged_links[z].invalidate();
+        }
+    }
+
     /// Brings the node flags up to date: everything after construction, otherwise only
-    /// the changed nodes and their neighbours (a grain moving touches a thin shell).
+    /// the changed nodes and their neighbours (a grain moving touches a thin shell). The
+    /// planes of every node refreshed lose their link records' currency: a node's links
+    /// and their owners change only with the owners of the node and of its neighbours,
+    /// and those are the nodes refreshed.
     fn refresh_flags(&mut self) {
         let g = self.grid;
         if self.all_dirty {
@@ -455,6 +487,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 for y in 0..g.ny {
                     self.refresh_row(y, z);
                 }
+                self.invalidate_plane(z);
             }
             self.all_dirty = false;
             self.changed.clear();
@@ -478,6 +511,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         rows.dedup();
         for r in rows {
             self.refresh_row(r % g.ny, r / g.ny);
+            self.invalidate_plane(r / g.ny);
         }
         self.changed = changed;
         self.changed.clear();
@@ -530,6 +564,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
     /// Stages the bounce-back with the bodies' current motions and computes ψ: in one
     /// pass with Shan–Chen (row by row, [`stream_collide::psi_pass`]), else alone.
     fn stage_and_psi<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
+        if !self.reuse_records {
+            for z in 0..self.grid.nz {
+                self.invalidate_plane(z);
+            }
+        }
         if self.gas.is_some() {
             let planes = self.stage_two(hook);
             self.restage = false;
@@ -565,6 +604,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             )
         };
         self.staging_busy_s += staging.busy_s();
+        book_planes(&mut self.planes_staged, self.grid.nz, &staging);
         self.restage = false;
         planes
     }
@@ -687,4 +727,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         std::mem::swap(&mut self.f, &mut self.f_next);
         self.steps += 1;
     }
+}
+
+/// Books a finished staging's `nz` planes into [`Fluid::link_planes_staged`]'s counts.
+pub(crate) fn book_planes(counts: &mut [u64; 2], nz: usize, st: &Staging<'_>) {
+    counts[0] += nz as u64;
+    counts[1] += st.reused_planes();
 }

@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 
 use crate::boundary::bounce_back::{
-    restage_row, source_rows, stage_row, LinkHook, PsiRow, Restaging, Staging,
+    restage_row, source_rows, stage_or_reuse_row, LinkHook, PsiRow, Restaging, Staging,
 };
 
 use crate::boundary::FLUID;
@@ -509,7 +509,7 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
 /// Computes ψ(ρ) at every fluid node from the post-streaming density, and ψ_w at solid
 /// nodes (the wall pseudo-density, which sets wettability). `psi_of` is monomorphised.
 /// With `staging`, each row near a solid first stages its bounce-back
-/// ([`stage_row`]), whose slots only that row pulls: the staging's reads and writes are
+/// ([`stage_or_reuse_row`]), whose slots only that row pulls: the staging's reads and writes are
 /// the lines the row's pull is about to load.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn psi_pass<
@@ -540,14 +540,15 @@ pub(crate) fn psi_pass<
                 let mut psi_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
                 // SAFETY: plane z is this task's.
-                unsafe { staging.begin_plane(z, grid.ny) };
+                let reuse = unsafe { staging.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
                         let t = Instant::now();
                         // SAFETY: the row's own links (see `step`).
                         unsafe {
-                            stage_row::<L, T, H>(
-                                &grid, inp.src, inp.owner, staging, hook, scratch, &mut out, y, z,
+                            stage_or_reuse_row::<L, T, H>(
+                                reuse, &grid, inp.src, inp.owner, staging, hook, scratch, &mut out,
+                                y, z,
                             )
                         };
                         staged += t.elapsed().as_nanos();

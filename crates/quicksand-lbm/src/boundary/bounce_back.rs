@@ -52,6 +52,8 @@ pub(crate) struct Staging<'a> {
     gas: bool,
     /// Thread-summed time of the staged rows, ns.
     busy_ns: AtomicU64,
+    /// Planes staged from their record ([`reuse_row`]).
+    reused: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
@@ -120,6 +122,11 @@ pub struct LinkPlane {
     links: Vec<Relink>,
     /// Per row y: the range of its groups in `groups` (set for the rows staged).
     rows: Vec<(u32, u32)>,
+    /// Whether the groups and links (nodes, bodies, directions, slots) still match the
+    /// link masks and owners: the next staging then reuses them ([`reuse_row`]) instead
+    /// of decoding the masks again. The fluid clears it for every plane with a node
+    /// whose flags it refreshed (`Fluid::refresh_flags`).
+    current: bool,
 }
 
 impl LinkPlane {
@@ -133,6 +140,12 @@ impl LinkPlane {
         self.groups
             .iter()
             .map(|g| (g, &self.links[g.start as usize..g.end as usize]))
+    }
+
+    /// Marks the record as stale: the next staging of its plane decodes the link masks
+    /// and owners afresh.
+    pub(crate) fn invalidate(&mut self) {
+        self.current = false;
     }
 
     /// The groups recorded for row `y`.
@@ -160,6 +173,7 @@ impl<'a> Staging<'a> {
             planes: record.len(),
             gas: false,
             busy_ns: AtomicU64::new(0),
+            reused: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
     }
@@ -170,19 +184,27 @@ impl<'a> Staging<'a> {
         self
     }
 
-    /// Starts the record of plane `z` (its rows `ny`), forgetting the last one.
+    /// Starts the staging of plane `z` (its rows `ny`): returns true when the plane's
+    /// record is current, and its rows are then staged with [`reuse_row`]; otherwise the
+    /// record is cleared for [`stage_row`] to fill afresh.
     ///
     /// # Safety
     /// Only the task that stages plane z calls this or stages rows of plane z.
     #[inline]
-    pub(crate) unsafe fn begin_plane(&self, z: usize, ny: usize) {
+    pub(crate) unsafe fn begin_plane(&self, z: usize, ny: usize) -> bool {
         assert!(z < self.planes);
         // SAFETY: plane z's record is this task's (the caller's contract).
         let rec = unsafe { &mut *self.record.0.add(z) };
+        if rec.current && rec.rows.len() == ny {
+            self.reused.fetch_add(1, Ordering::Relaxed);
+            return true;
+        }
         rec.links.clear();
         rec.groups.clear();
         rec.rows.clear();
         rec.rows.resize(ny, (0, 0));
+        rec.current = true;
+        false
     }
 
     /// Adds the time since `t` to the staging's busy time (once per plane).
@@ -200,6 +222,11 @@ impl<'a> Staging<'a> {
     /// Thread-summed time spent staging, s.
     pub(crate) fn busy_s(&self) -> f64 {
         self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+
+    /// Planes staged from their record so far.
+    pub(crate) fn reused_planes(&self) -> u64 {
+        self.reused.load(Ordering::Relaxed)
     }
 }
 
@@ -421,13 +448,13 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 let mut plane = hook.plane();
                 let t = Instant::now();
                 // SAFETY: plane z is this task's.
-                unsafe { st.begin_plane(z, grid.ny) };
+                let reuse = unsafe { st.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if row_flagged[grid.row(y, z)] {
                         // SAFETY: rows write disjoint slots and read only fluid nodes.
                         unsafe {
-                            stage_row::<L, T, H>(
-                                grid, pops, owner, st, hook, scratch, &mut plane, y, z,
+                            stage_or_reuse_row::<L, T, H>(
+                                reuse, grid, pops, owner, st, hook, scratch, &mut plane, y, z,
                             )
                         };
                     }
@@ -438,6 +465,106 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
             },
         )
         .collect()
+}
+
+/// [`reuse_row`] when `reuse` (the plane's record is current), else [`stage_row`].
+///
+/// # Safety
+/// As [`stage_row`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
+    reuse: bool,
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    owner: &[u32],
+    st: &Staging<'_>,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    y: usize,
+    z: usize,
+) {
+    // SAFETY: by the caller.
+    unsafe {
+        if reuse {
+            reuse_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
+        } else {
+            stage_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
+        }
+    }
+}
+
+/// [`stage_row`] from the row's record of the last staging, when the link masks and
+/// owners have not changed since (the plane's record is current): the same groups and
+/// links, so the same slots, directions and bodies, in the same order; only the
+/// populations' values (ρ and f*_ī per link) and the bodies' motions are read anew, with
+/// the same operations as [`stage_row`] — the same bits, and the same calls of `hook`.
+/// It skips what made the staging cost most: the masks' decoding, the owner lookups,
+/// the grouping and the record's growth.
+///
+/// # Safety
+/// As [`stage_row`]; the plane's record is current ([`Staging::begin_plane`] said so).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
+    grid: &Grid,
+    pops: Pops<'_, T>,
+    owner: &[u32],
+    st: &Staging<'_>,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    y: usize,
+    z: usize,
+) {
+    let n = grid.n();
+    let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
+    let base = grid.idx(0, y, z);
+    if y + 1 < grid.ny {
+        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z);
+    }
+    // SAFETY: plane z's record is this task's.
+    let rec = unsafe { &mut *st.record.0.add(z) };
+    let (a, b) = rec.rows[y];
+    let mut bounced = [0.0f64; Q_MAX];
+    // The node of the last group and its density (a node next to two bodies has two
+    // groups, one after the other).
+    let mut last: Option<(usize, f64)> = None;
+    for gi in a as usize..b as usize {
+        let g = rec.groups[gi];
+        let node = g.node();
+        let id = base + node[0];
+        // SAFETY: a slot of fluid node `id`, which no staging writes.
+        let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
+        let rho = match last {
+            Some((at, rho)) if at == id => rho,
+            _ => {
+                let rho = node_density::<L>(column);
+                // SAFETY: node `id` belongs to this task's row.
+                unsafe { st.near_rho.write(id, rho) };
+                rho
+            }
+        };
+        last = Some((id, rho));
+        let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
+        let links = &mut rec.links[g.start as usize..g.end as usize];
+        for (k, l) in links.iter_mut().enumerate() {
+            let i = l.dir as usize;
+            let f_out = column(L::OPP[i]);
+            let v = wall.bounced::<L>(i, rho, f_out);
+            bounced[k] = v;
+            // SAFETY: slot (i, s) of solid node s is written by this link alone and
+            // pulled by node `id` alone.
+            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
+            l.f_out = f_out;
+        }
+        rec.groups[gi].rho = rho;
+        let links = &rec.links[g.start as usize..g.end as usize];
+        hand_over(
+            hook, scratch, plane, st, &wall, &bounced, node, g.body, rho, links,
+        );
+    }
 }
 
 /// [`stage`] for the links of row (y, z), each handed to `hook` as it is staged.
@@ -561,6 +688,36 @@ fn close_group<L: Lattice, T: Real, H: LinkHook<L, T>>(
         start: first as u32,
         end: end as u32,
     });
+    hand_over(
+        hook,
+        scratch,
+        plane,
+        st,
+        wall,
+        bounced,
+        node,
+        b,
+        rho,
+        &rec.links[first..end],
+    );
+}
+
+/// Hands the group of `links` (node `node`, body `b`, the values that come back in
+/// `bounced`) to the hook.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn hand_over<L: Lattice, T: Real, H: LinkHook<L, T>>(
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    st: &Staging<'_>,
+    wall: &WallAt,
+    bounced: &[f64; Q_MAX],
+    node: [usize; 3],
+    b: u32,
+    rho: f64,
+    links: &[Relink],
+) {
     if H::ACTIVE {
         hook.group(
             scratch,
@@ -572,8 +729,8 @@ fn close_group<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 lever: wall.lever,
                 wall_velocity: wall.velocity,
                 omega: st.bodies[b as usize].omega,
-                links: &rec.links[first..end],
-                bounced: &bounced[..end - first],
+                links,
+                bounced: &bounced[..links.len()],
                 gas: st.gas,
             },
         );

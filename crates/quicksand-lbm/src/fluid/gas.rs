@@ -23,7 +23,7 @@
 
 use rayon::prelude::*;
 
-use super::{Fluid, FluidParams};
+use super::{book_planes, Fluid, FluidParams};
 use crate::binary::{self, Fields, Kernel, RowScratch};
 use crate::boundary::bounce_back::{self, restage_row, source_rows, LinkHook, LinkPlane};
 use crate::boundary::bounce_back::{Restaging, Staging};
@@ -173,6 +173,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             hook,
         ));
         self.staging_busy_s += water.busy_s() + gas_st.busy_s();
+        book_planes(&mut self.planes_staged, self.grid.nz, &water);
+        book_planes(&mut self.planes_staged, self.grid.nz, &gas_st);
         let kernel = self.params.gas_kernel().expect("gas parameters");
         let (grid, f, fg) = (self.grid, &self.f, &gas.f);
         let row_pull = |y: usize, z: usize| {
