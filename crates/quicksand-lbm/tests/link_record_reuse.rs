@@ -146,6 +146,10 @@ fn check<L: Lattice, T: Real>(shan_chen: Option<ShanChen>, what: &str) {
         }
     }
     let (staged, reused) = a.link_planes_staged();
+    println!(
+        "{} {what}: populations identical after 6 steps; {reused} of {staged} plane stagings reused",
+        L::NAME
+    );
     assert!(
         reused > 0 && reused < staged,
         "{} {what}: {reused} of {staged} plane stagings reused (both paths must run)",
