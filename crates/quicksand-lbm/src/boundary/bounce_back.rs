@@ -41,7 +41,8 @@ pub(crate) fn source_rows<L: Lattice>(grid: &Grid, y: usize, z: usize) -> [usize
 /// What staging the bounce-back needs besides the populations: the link masks
 /// (`links[x]`, bit i: source x − e_i solid; set only at fluid nodes next to a solid),
 /// the bodies' motions, where each near node's density goes, and the per-plane lists in
-/// which every staged link is recorded for a [`Restaging`] of the same step.
+/// which every staged link is recorded for a [`Restaging`] of the same step (and for the
+/// next step's staging, while the plane's record stays current: [`reuse_row`]).
 pub(crate) struct Staging<'a> {
     pub links: &'a [u32],
     pub bodies: &'a [BodyMotion],
@@ -485,10 +486,14 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     y: usize,
     z: usize,
 ) {
+    if y + 1 < grid.ny {
+        // A reused row reads neither link masks nor owners.
+        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z, !reuse);
+    }
     // SAFETY: by the caller.
     unsafe {
         if reuse {
-            reuse_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
+            reuse_row::<L, T, H>(grid, pops, st, hook, scratch, plane, y, z)
         } else {
             stage_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
         }
@@ -507,10 +512,9 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 /// As [`stage_row`]; the plane's record is current ([`Staging::begin_plane`] said so).
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub(crate) unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
+unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     pops: Pops<'_, T>,
-    owner: &[u32],
     st: &Staging<'_>,
     hook: &H,
     scratch: &mut H::Scratch,
@@ -521,9 +525,6 @@ pub(crate) unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     let n = grid.n();
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let base = grid.idx(0, y, z);
-    if y + 1 < grid.ny {
-        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z);
-    }
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let (a, b) = rec.rows[y];
@@ -551,13 +552,9 @@ pub(crate) unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         let links = &mut rec.links[g.start as usize..g.end as usize];
         for (k, l) in links.iter_mut().enumerate() {
             let i = l.dir as usize;
-            let f_out = column(L::OPP[i]);
-            let v = wall.bounced::<L>(i, rho, f_out);
-            bounced[k] = v;
-            // SAFETY: slot (i, s) of solid node s is written by this link alone and
-            // pulled by node `id` alone.
-            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
-            l.f_out = f_out;
+            l.f_out = column(L::OPP[i]);
+            // SAFETY: as in `stage_row`.
+            bounced[k] = unsafe { bounce_link::<L, T>(pops, &wall, i, rho, l.f_out, l.slot) };
         }
         rec.groups[gi].rho = rho;
         let links = &rec.links[g.start as usize..g.end as usize];
@@ -575,7 +572,7 @@ pub(crate) unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 /// z ([`Staging::begin_plane`] called for this pass) are this task's.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
+unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     pops: Pops<'_, T>,
     owner: &[u32],
@@ -590,9 +587,6 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let rows = source_rows::<L>(grid, y, z);
     let base = grid.idx(0, y, z);
-    if y + 1 < grid.ny {
-        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z);
-    }
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let start = rec.groups.len() as u32;
@@ -633,11 +627,10 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 first = rec.links.len();
             }
             let f_out = column(L::OPP[i]);
-            let v = wall.bounced::<L>(i, rho, f_out);
-            bounced[rec.links.len() - first] = v;
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
-            unsafe { pops.write(si, T::from_f64(v)) };
+            bounced[rec.links.len() - first] =
+                unsafe { bounce_link::<L, T>(pops, &wall, i, rho, f_out, si as u32) };
             rec.links.push(Relink {
                 slot: si as u32,
                 dir: i as u32,
@@ -649,6 +642,27 @@ pub(crate) unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         );
     }
     rec.rows[y] = (start, rec.groups.len() as u32);
+}
+
+/// Writes the value that comes back along link i into its solid slot and returns it:
+/// f*_ī(x) = `f_out` plus the moving-wall term ([`WallAt::bounced`]). The one place both
+/// [`stage_row`] and [`reuse_row`] form it, so that they give the same bits.
+///
+/// # Safety
+/// Slot `slot` is written by this link alone and no other task reads it meanwhile.
+#[inline(always)]
+unsafe fn bounce_link<L: Lattice, T: Real>(
+    pops: Pops<'_, T>,
+    wall: &WallAt,
+    i: usize,
+    rho: f64,
+    f_out: f64,
+    slot: u32,
+) -> f64 {
+    let v = wall.bounced::<L>(i, rho, f_out);
+    // SAFETY: by the caller.
+    unsafe { pops.write(slot as usize, T::from_f64(v)) };
+    v
 }
 
 /// Σ_k f*_k(x) of a node whose population k is `column(k)`, in four interleaved partial
@@ -737,10 +751,10 @@ fn hand_over<L: Lattice, T: Real, H: LinkHook<L, T>>(
     }
 }
 
-/// Prefetches what [`stage_row`] of row (y, z) reads first-hand: the row's link masks and
-/// densities (written), its own populations (the pull of
-/// the pass reads the neighbours' rows, not these) and the owners of its links' source
-/// rows.
+/// Prefetches what the staging of row (y, z) reads first-hand: the row's densities
+/// (written), its own populations (the pull of the pass reads the neighbours' rows, not
+/// these) and, when it `decode`s them ([`stage_row`], not [`reuse_row`]), the row's link
+/// masks and the owners of its links' source rows.
 #[inline(always)]
 fn prefetch_row<L: Lattice, T: Real>(
     grid: &Grid,
@@ -749,17 +763,20 @@ fn prefetch_row<L: Lattice, T: Real>(
     st: &Staging<'_>,
     y: usize,
     z: usize,
+    decode: bool,
 ) {
     let n = grid.n();
     let base = grid.idx(0, y, z);
-    prefetch_lines(st.links.as_ptr().wrapping_add(base), grid.nx);
+    if decode {
+        prefetch_lines(st.links.as_ptr().wrapping_add(base), grid.nx);
+    }
     prefetch_lines(st.near_rho.0.cast_const().wrapping_add(base), grid.nx);
     let rows = source_rows::<L>(grid, y, z);
     let heads = const { row_heads::<L>() };
     for i in 0..L::Q {
         prefetch_lines(pops.ptr().wrapping_add(i * n + base), grid.nx);
         // One owner row per (e_y, e_z): directions that differ only in e_x share it.
-        if heads & (1 << i) != 0 {
+        if decode && heads & (1 << i) != 0 {
             prefetch_lines(owner.as_ptr().wrapping_add(rows[i] - i * n), grid.nx);
         }
     }
