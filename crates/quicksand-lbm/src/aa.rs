@@ -388,7 +388,7 @@ impl Kernel<'_> {
             // SAFETY: this node's slot.
             fi[0] = unsafe { view.get(self.pattern.read::<L>(g, i, x, y, z)) }.to_f64();
         }
-        collide_node::<L, FORCING, SC>(
+        collide_node::<L, T, FORCING, SC>(
             &mut f,
             g,
             self.psi,

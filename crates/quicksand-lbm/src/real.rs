@@ -1,9 +1,20 @@
-//! Storage precision of the populations. Kernels compute in f64 and store `T`
-//! (SPEC §1: storage generic where it pays; accumulations in f64).
+//! Storage precision of the populations (SPEC §1: storage generic where it pays;
+//! accumulations in f64). The kernels form ρ, j, the forces and the velocity in f64 and
+//! relax the populations in `T`'s arithmetic (`collision::node::collide`).
 
 /// A floating-point storage type for populations.
 pub trait Real:
-    Copy + Clone + Default + Send + Sync + PartialOrd + std::fmt::Debug + 'static
+    Copy
+    + Clone
+    + Default
+    + Send
+    + Sync
+    + PartialOrd
+    + std::fmt::Debug
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + 'static
 {
     /// `f32` or `f64`.
     const NAME: &'static str;

@@ -398,7 +398,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         // Solid lanes are collided as garbage and not stored.
         let mut rho_c = [0.0f64; W];
         let mut u_c = [[0.0f64; W]; 3];
-        collide::<L, FORCING, W>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
+        collide::<L, FORCING, W, T>(&mut fc, &force, inp.accel, &inp.rates, &mut rho_c, &mut u_c);
         for i in 0..L::Q {
             let d = i * n + base + x0;
             // SAFETY: this task owns row (y, z); [d, d + W) lies inside it.
@@ -429,7 +429,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
 /// force at `at` (when `SC`, periodic neighbours) and the body force: the per-node step of
 /// both streaming patterns (this module's pull and [`crate::aa`]). Returns ρ and u.
 #[inline(always)]
-pub(crate) fn collide_node<L: Lattice, const FORCING: u8, const SC: bool>(
+pub(crate) fn collide_node<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     f: &mut Chunk<1>,
     grid: &Grid,
     psi: &[f64],
@@ -444,7 +444,7 @@ pub(crate) fn collide_node<L: Lattice, const FORCING: u8, const SC: bool>(
         [0.0; 3]
     };
     let (mut rho, mut u) = ([0.0], [[0.0]; 3]);
-    collide::<L, FORCING, 1>(
+    collide::<L, FORCING, 1, T>(
         f,
         &[[force[0]], [force[1]], [force[2]]],
         accel,
@@ -486,7 +486,7 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
         }
         .to_f64();
     }
-    let (rho, u) = collide_node::<L, FORCING, SC>(
+    let (rho, u) = collide_node::<L, T, FORCING, SC>(
         &mut f,
         grid,
         inp.psi,

@@ -6,19 +6,15 @@
 use super::Rates;
 use crate::forcing::{edm, guo, shift, EDM, GUO, NONE, SHIFT};
 use crate::lattice::{Lattice, Q_MAX};
+use crate::real::Real;
 
 /// Populations of a chunk: `[direction][lane]`.
 pub(crate) type Chunk<const W: usize> = [[f64; W]; Q_MAX];
 
-#[inline(always)]
-fn edot<const W: usize>(e: [i32; 3], v: &[[f64; W]; 3], l: usize) -> f64 {
-    e[0] as f64 * v[0][l] + e[1] as f64 * v[1][l] + e[2] as f64 * v[2][l]
-}
-
 /// Collides the chunk `f` in place under interaction force `force` plus the body force
 /// ρ·`accel`. Writes ρ and the physical velocity u = (Σ f e + F/2)/ρ of each lane.
 #[inline(always)]
-pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize>(
+pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize, T: Real>(
     f: &mut Chunk<W>,
     force: &[[f64; W]; 3],
     accel: [f64; 3],
@@ -69,35 +65,64 @@ pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize>(
             du2[l] = v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l] - uu[l];
         }
     }
-    let gp = 1.0 - 0.5 * r.omega_plus;
-    let gm = 1.0 - 0.5 * r.omega_minus;
-    let (wp, wm) = (r.omega_plus, r.omega_minus);
-
-    let w0 = L::W[0];
-    for l in 0..W {
-        let feq0 = w0 * rho[l] * (1.0 - 1.5 * uu[l]);
-        let mut d0 = -wp * (f[0][l] - feq0);
-        if FORCING == GUO {
-            d0 += gp * guo::source_even(w0, 0.0, 0.0, uf[l]);
-        } else if FORCING == EDM {
-            d0 += edm::source_even(w0 * rho[l], 0.0, 0.0, du2[l]);
-        }
-        f[0][l] += d0;
-    }
-    let ctx = PairCtx {
-        rho,
-        ueq: &ueq,
-        uu: &uu,
-        uf: &uf,
-        fo: &fo,
-        v: &v,
-        du: &du,
-        du2: &du2,
-        wp,
-        wm,
-        gp,
-        gm,
+    // The relaxation in T's arithmetic, from the per-node terms rounded to it.
+    let k = |a: &[f64; W]| a.map(T::from_f64);
+    let t = Terms {
+        rho: k(rho),
+        ueq: ueq.each_ref().map(k),
+        fo: fo.each_ref().map(k),
+        v: v.each_ref().map(k),
+        du: du.each_ref().map(k),
+        du2: k(&du2),
+        uu: k(&uu),
+        uf: k(&uf),
     };
+    relax::<L, FORCING, W, T>(f, &t, r);
+}
+
+/// Per-lane quantities shared by all directions of a chunk, in the relaxation's
+/// arithmetic `T`.
+struct Terms<T, const W: usize> {
+    rho: [T; W],
+    ueq: [[T; W]; 3],
+    fo: [[T; W]; 3],
+    /// EDM: u + F/ρ and F/ρ, and |u + F/ρ|² − |u|².
+    v: [[T; W]; 3],
+    du: [[T; W]; 3],
+    du2: [T; W],
+    uu: [T; W],
+    uf: [T; W],
+}
+
+/// Relaxes the chunk `f` towards the equilibrium of `t`, with the forcing scheme's
+/// source, in `T`'s arithmetic: f64 for f64 storage; f32 for f32 storage, whose
+/// populations are f32 values already (the f64 rows hold them exactly), so each
+/// post-collision value is formed by f32 operations from f32 operands and stored without
+/// a further rounding. ρ, j, the forces and u are formed in f64 before (SPEC §1:
+/// accumulations in f64); every vector path relaxes with the same operations in the same
+/// order (`vector::relax`).
+#[inline(always)]
+fn relax<L: Lattice, const FORCING: u8, const W: usize, T: Real>(
+    f: &mut Chunk<W>,
+    t: &Terms<T, W>,
+    r: &Rates,
+) {
+    let k = T::from_f64;
+    let gp = k(1.0 - 0.5 * r.omega_plus);
+    let gm = k(1.0 - 0.5 * r.omega_minus);
+    let (nwp, nwm) = (k(-r.omega_plus), k(-r.omega_minus));
+    let w0 = k(L::W[0]);
+    for l in 0..W {
+        let feq0 = w0 * t.rho[l] * (k(1.0) - k(1.5) * t.uu[l]);
+        let mut d0 = nwp * (k(f[0][l]) - feq0);
+        let zero = k(0.0);
+        if FORCING == GUO {
+            d0 = d0 + gp * guo::source_even(w0, zero, zero, t.uf[l]);
+        } else if FORCING == EDM {
+            d0 = d0 + edm::source_even(w0 * t.rho[l], zero, zero, t.du2[l]);
+        }
+        f[0][l] = (k(f[0][l]) + d0).to_f64();
+    }
     for i in 1..L::Q {
         let o = L::OPP[i];
         if o < i {
@@ -105,7 +130,14 @@ pub(crate) fn collide<L: Lattice, const FORCING: u8, const W: usize>(
         }
         // o > i: split so that the two rows are visibly disjoint (lets the loop vectorise).
         let (lo, hi) = f.split_at_mut(o);
-        relax_pair::<FORCING, W>(&mut lo[i], &mut hi[0], L::E[i], L::W[i], &ctx);
+        relax_pair::<FORCING, W, T>(
+            &mut lo[i],
+            &mut hi[0],
+            L::E[i],
+            L::W[i],
+            t,
+            [nwp, nwm, gp, gm],
+        );
     }
 }
 
@@ -158,51 +190,43 @@ fn moments<L: Lattice, const W: usize>(f: &Chunk<W>, rho: &mut [f64; W]) -> [[f6
     })
 }
 
-/// Per-lane quantities shared by all direction pairs of a chunk.
-struct PairCtx<'a, const W: usize> {
-    rho: &'a [f64; W],
-    ueq: &'a [[f64; W]; 3],
-    uu: &'a [f64; W],
-    uf: &'a [f64; W],
-    fo: &'a [[f64; W]; 3],
-    v: &'a [[f64; W]; 3],
-    du: &'a [[f64; W]; 3],
-    du2: &'a [f64; W],
-    wp: f64,
-    wm: f64,
-    gp: f64,
-    gm: f64,
-}
-
-/// Relaxes the pair (i, ī) of a chunk. Separate `&mut` rows carry no-alias information
-/// into the lane loop, which is what lets it vectorise.
+/// Relaxes the pair (i, ī) of a chunk; `g` is −ω⁺, −ω⁻, 1 − ω⁺/2, 1 − ω⁻/2. Separate
+/// `&mut` rows carry no-alias information into the lane loop, which is what lets it
+/// vectorise.
 #[inline(always)]
-fn relax_pair<const FORCING: u8, const W: usize>(
+fn relax_pair<const FORCING: u8, const W: usize, T: Real>(
     fi: &mut [f64; W],
     fo_: &mut [f64; W],
     e: [i32; 3],
     w: f64,
-    c: &PairCtx<'_, W>,
+    t: &Terms<T, W>,
+    g: [T; 4],
 ) {
+    let k = T::from_f64;
+    let [nwp, nwm, gp, gm] = g;
+    let w = k(w);
+    let e = e.map(|c| k(c as f64));
+    let edot = |v: &[[T; W]; 3], l: usize| e[0] * v[0][l] + e[1] * v[1][l] + e[2] * v[2][l];
     for l in 0..W {
-        let eu = edot(e, c.ueq, l);
-        let feq_p = w * c.rho[l] * (1.0 + 4.5 * eu * eu - 1.5 * c.uu[l]);
-        let feq_m = w * c.rho[l] * 3.0 * eu;
-        let fp = 0.5 * (fi[l] + fo_[l]);
-        let fm = 0.5 * (fi[l] - fo_[l]);
-        let mut dp = -c.wp * (fp - feq_p);
-        let mut dm = -c.wm * (fm - feq_m);
+        let (a, b) = (k(fi[l]), k(fo_[l]));
+        let eu = edot(&t.ueq, l);
+        let feq_p = w * t.rho[l] * (k(1.0) + k(4.5) * eu * eu - k(1.5) * t.uu[l]);
+        let feq_m = w * t.rho[l] * k(3.0) * eu;
+        let fp = k(0.5) * (a + b);
+        let fm = k(0.5) * (a - b);
+        let mut dp = nwp * (fp - feq_p);
+        let mut dm = nwm * (fm - feq_m);
         if FORCING == GUO {
-            let ef = edot(e, c.fo, l);
-            dp += c.gp * guo::source_even(w, eu, ef, c.uf[l]);
-            dm += c.gm * guo::source_odd(w, ef);
+            let ef = edot(&t.fo, l);
+            dp = dp + gp * guo::source_even(w, eu, ef, t.uf[l]);
+            dm = dm + gm * guo::source_odd(w, ef);
         } else if FORCING == EDM {
-            let ev = edot(e, c.v, l);
-            let edu = edot(e, c.du, l);
-            dp += edm::source_even(w * c.rho[l], eu, ev, c.du2[l]);
-            dm += edm::source_odd(w * c.rho[l], edu);
+            let ev = edot(&t.v, l);
+            let edu = edot(&t.du, l);
+            dp = dp + edm::source_even(w * t.rho[l], eu, ev, t.du2[l]);
+            dm = dm + edm::source_odd(w * t.rho[l], edu);
         }
-        fi[l] += dp + dm;
-        fo_[l] += dp - dm;
+        fi[l] = (a + (dp + dm)).to_f64();
+        fo_[l] = (b + (dp - dm)).to_f64();
     }
 }

@@ -77,19 +77,29 @@ pub(crate) fn isa() -> Isa {
     }
 }
 
-/// The f64 vector operations the collision needs, for one register width. Methods are
+/// The arithmetic of the relaxation ([`relax`]), for the f64 lanes of a [`Vector`] or the
+/// f32 lanes of `__m256` (the f32 storage's relaxation, [`chunk_f32`]). Methods are
 /// `inline(always)`, so they are compiled with the features of the per-ISA entry point
-/// that inlines them (`chunk_avx512`, `chunk_avx2`).
+/// that inlines them (`chunk_avx512`, `chunk_avx2`, `chunk_f32`).
 #[cfg(target_arch = "x86_64")]
-pub(crate) trait Vector: Copy {
-    /// f64 lanes per register.
-    const LANES: usize;
+pub(crate) trait Arith: Copy {
+    /// `x` in every lane (f32 lanes: rounded to nearest, as `x as f32`).
+    ///
     /// # Safety
     /// The CPU has the vector's instruction set (likewise for every method).
     unsafe fn splat(x: f64) -> Self;
     unsafe fn add(self, o: Self) -> Self;
     unsafe fn sub(self, o: Self) -> Self;
     unsafe fn mul(self, o: Self) -> Self;
+}
+
+/// The f64 vector operations the collision needs, for one register width.
+#[cfg(target_arch = "x86_64")]
+pub(crate) trait Vector: Arith {
+    /// f64 lanes per register.
+    const LANES: usize;
+    /// # Safety
+    /// The CPU has the vector's instruction set (likewise for every method).
     unsafe fn div(self, o: Self) -> Self;
     /// −x (the sign bit flipped, as the scalar `-x`).
     unsafe fn neg(self) -> Self;
@@ -114,16 +124,22 @@ pub(crate) trait Vector: Copy {
     fn spill(self, out: &mut [f64]);
 }
 
-/// The one-instruction methods of [`Vector`] for a register type, from its intrinsics.
+/// The one-instruction methods of [`Arith`] and [`Vector`] for a register type, from its
+/// intrinsics.
 #[cfg(target_arch = "x86_64")]
 macro_rules! simple_ops {
-    ($splat:ident, $add:ident, $sub:ident, $mul:ident, $div:ident, $min:ident, $max:ident) => {
-        #[inline(always)]
-        unsafe fn splat(x: f64) -> Self {
-            // SAFETY: by the caller (likewise below).
-            unsafe { $splat(x) }
+    (arith $t:ty, $splat:expr, $add:ident, $sub:ident, $mul:ident) => {
+        impl Arith for $t {
+            #[inline(always)]
+            unsafe fn splat(x: f64) -> Self {
+                // SAFETY: by the caller (likewise below).
+                unsafe { $splat(x) }
+            }
+            simple_ops!(@bin add $add, sub $sub, mul $mul);
         }
-        simple_ops!(@bin add $add, sub $sub, mul $mul, div $div, min $min, max $max);
+    };
+    ($div:ident, $min:ident, $max:ident) => {
+        simple_ops!(@bin div $div, min $min, max $max);
     };
     (@bin $($name:ident $op:ident),*) => {
         $(
@@ -135,6 +151,14 @@ macro_rules! simple_ops {
     };
 }
 
+#[cfg(target_arch = "x86_64")]
+simple_ops!(arith __m512d, _mm512_set1_pd, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
+#[cfg(target_arch = "x86_64")]
+simple_ops!(arith __m256d, _mm256_set1_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+// Eight f32 lanes: the relaxation of f32 populations (`chunk_f32`).
+#[cfg(target_arch = "x86_64")]
+simple_ops!(arith __m256, |x: f64| _mm256_set1_ps(x as f32), _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps);
+
 /// Streaming (non-temporal) stores are not used: they made the step slower on the
 /// AVX-512 machine at every size measured, D3Q15: one core, f64, 27 vs 35 MLUPS at 100³
 /// (the populations fit the 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB, the paper's
@@ -145,15 +169,7 @@ macro_rules! simple_ops {
 #[cfg(target_arch = "x86_64")]
 impl Vector for __m512d {
     const LANES: usize = 8;
-    simple_ops!(
-        _mm512_set1_pd,
-        _mm512_add_pd,
-        _mm512_sub_pd,
-        _mm512_mul_pd,
-        _mm512_div_pd,
-        _mm512_min_pd,
-        _mm512_max_pd
-    );
+    simple_ops!(_mm512_div_pd, _mm512_min_pd, _mm512_max_pd);
     #[inline(always)]
     unsafe fn neg(self) -> Self {
         unsafe {
@@ -214,15 +230,7 @@ impl Vector for __m512d {
 #[cfg(target_arch = "x86_64")]
 impl Vector for __m256d {
     const LANES: usize = 4;
-    simple_ops!(
-        _mm256_set1_pd,
-        _mm256_add_pd,
-        _mm256_sub_pd,
-        _mm256_mul_pd,
-        _mm256_div_pd,
-        _mm256_min_pd,
-        _mm256_max_pd
-    );
+    simple_ops!(_mm256_div_pd, _mm256_min_pd, _mm256_max_pd);
     #[inline(always)]
     unsafe fn neg(self) -> Self {
         unsafe { _mm256_xor_pd(self, _mm256_set1_pd(-0.0)) }
@@ -321,7 +329,7 @@ const PREFETCH: usize = 256;
 /// The CPU has `V`'s instruction set.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn edot<V: Vector>(e: [i32; 3], v: &[V; 3]) -> V {
+unsafe fn edot<V: Arith>(e: [i32; 3], v: &[V; 3]) -> V {
     let mut acc: Option<V> = None;
     // SAFETY: by the caller.
     unsafe {
@@ -401,7 +409,9 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     }
     // SAFETY: by the caller; the reads are in bounds (checked).
     unsafe {
-        if isa == Isa::Avx512 {
+        if T::BYTES == 4 {
+            chunk_f32::<L, T, FORCING, D>(io)
+        } else if isa == Isa::Avx512 {
             chunk_avx512::<L, T, FORCING, D>(io)
         } else {
             chunk_avx2::<L, T, FORCING, D>(io)
@@ -483,37 +493,7 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
                 );
             }
         });
-        // The Shan–Chen force F = −G ψ(x) Σ w_i ψ(x + e_i) e_i, in the portable kernel's
-        // order (`stream_collide`).
-        let mut force = [V::splat(0.0); 3];
-        if let Some(sc) = io.sc {
-            unrolled!(i in 1..L::Q => {
-                let e = L::E[i];
-                // In bounds, checked by `chunk`.
-                let pn = sc.psi.as_ptr().add(sc.at[i] + lane0);
-                // The ψ rows are more streams than the hardware prefetchers follow beside
-                // the populations': prefetch each neighbour row once (the direction with
-                // e_x ≥ 0 of each (e_y, e_z)).
-                if prefetch && e[0] >= 0 {
-                    _mm_prefetch::<_MM_HINT_T0>(
-                        pn.wrapping_add(PREFETCH / 8).cast::<i8>(),
-                    );
-                }
-                let wp = V::splat(L::W[i]).mul(V::load(pn));
-                for c in 0..3 {
-                    match e[c] {
-                        1 => force[c] = force[c].add(wp),
-                        -1 => force[c] = force[c].sub(wp),
-                        _ => {}
-                    }
-                }
-            });
-            let pc = sc.psi.as_ptr().add(sc.center + lane0);
-            let s = V::splat(-sc.g).mul(V::load(pc));
-            for f in &mut force {
-                *f = f.mul(s);
-            }
-        }
+        let force = sc_force::<V, L, T, D>(io, lane0);
         let out = collide_regs::<V, L, FORCING>(&mut v, force, io.accel, io.rates);
         unrolled!(i in 0..L::Q => {
             let d = (io.dst_of)(i) + lane0;
@@ -530,8 +510,158 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
     }
 }
 
-/// The collision proper on the populations `v` of `V::LANES` lanes; returns ρ and u_phys. Always
-/// inlined (see [`edot`]), so that `v` stays in registers.
+/// The Shan–Chen force F = −G ψ(x) Σ w_i ψ(x + e_i) e_i on lanes `lane0..lane0 +
+/// V::LANES` of a chunk (zero without Shan–Chen), in the portable kernel's order
+/// (`stream_collide`).
+///
+/// # Safety
+/// As [`chunk`]; the CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sc_force<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
+    io: &ChunkIo<'_, '_, T, D>,
+    lane0: usize,
+) -> [V; 3] {
+    let mut force = [V::splat(0.0); 3];
+    let Some(sc) = io.sc else {
+        return force;
+    };
+    // SAFETY: the CPU has V's instruction set; the ψ ranges are in bounds (checked by
+    // `chunk`).
+    unsafe {
+        unrolled!(i in 1..L::Q => {
+            let e = L::E[i];
+            let pn = sc.psi.as_ptr().add(sc.at[i] + lane0);
+            // The ψ rows are more streams than the hardware prefetchers follow beside
+            // the populations': prefetch each neighbour row once per chunk (the
+            // direction with e_x ≥ 0 of each (e_y, e_z)).
+            if lane0 == 0 && e[0] >= 0 {
+                _mm_prefetch::<_MM_HINT_T0>(pn.wrapping_add(PREFETCH / 8).cast::<i8>());
+            }
+            let wp = V::splat(L::W[i]).mul(V::load(pn));
+            for c in 0..3 {
+                match e[c] {
+                    1 => force[c] = force[c].add(wp),
+                    -1 => force[c] = force[c].sub(wp),
+                    _ => {}
+                }
+            }
+        });
+        let pc = sc.psi.as_ptr().add(sc.center + lane0);
+        let s = V::splat(-sc.g).mul(V::load(pc));
+        for f in &mut force {
+            *f = f.mul(s);
+        }
+    }
+    force
+}
+
+/// [`chunk`] for f32 populations, with AVX2 (on AVX-512 CPUs too): the eight lanes'
+/// populations are loaded, relaxed and stored as one `__m256`, in f32 arithmetic; ρ, j,
+/// the forces and the other per-node terms are formed in f64, four lanes at a time
+/// ([`terms`]), and rounded to f32 for the relaxation (SPEC §1: accumulations in f64;
+/// `node::collide`'s f32 path, operation for operation).
+///
+/// # Safety
+/// As [`chunk`] with `T` = f32; AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    io: ChunkIo<'_, '_, T, D>,
+) -> ChunkMoments {
+    debug_assert_eq!(T::BYTES, 4);
+    let mut m = ChunkMoments::zero();
+    // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
+    unsafe {
+        let mut v = [_mm256_setzero_ps(); Q_MAX];
+        unrolled!(i in 0..L::Q => {
+            let s = io.src.ptr().add(io.src_at[i]);
+            v[i] = _mm256_loadu_ps(s.cast::<f32>());
+            _mm_prefetch::<_MM_HINT_T0>(s.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
+        });
+        let force = [0, __m256d::LANES].map(|lane0| sc_force::<__m256d, L, T, D>(&io, lane0));
+        collide_f32::<L, FORCING>(&mut v, force, io.accel, io.rates, &mut m);
+        let full = io.mask == 0xff;
+        let lane = |l: u8| -(((io.mask >> l) & 1) as i32);
+        let mask = _mm256_set_epi32(
+            lane(7),
+            lane(6),
+            lane(5),
+            lane(4),
+            lane(3),
+            lane(2),
+            lane(1),
+            lane(0),
+        );
+        unrolled!(i in 0..L::Q => {
+            let d = io.dst.add((io.dst_of)(i)).cast::<f32>();
+            if full {
+                _mm256_storeu_ps(d, v[i]);
+            } else {
+                _mm256_maskstore_ps(d, mask, v[i]);
+            }
+            _mm_prefetch::<_MM_HINT_ET0>(d.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
+        });
+    }
+    m
+}
+
+/// The collision of [`chunk_f32`] on the f32 populations `v` of eight lanes, under the
+/// force of each four-lane half; writes ρ and u_phys into `m`.
+///
+/// # Safety
+/// AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn collide_f32<L: Lattice, const FORCING: u8>(
+    v: &mut [__m256; Q_MAX],
+    force: [[__m256d; 3]; 2],
+    accel: [f64; 3],
+    r: &Rates,
+    m: &mut ChunkMoments,
+) {
+    // SAFETY: AVX2, by the caller.
+    unsafe {
+        let mut half = [None; 2];
+        for (h, lane0) in [0, __m256d::LANES].into_iter().enumerate() {
+            let mut vd = [_mm256_setzero_pd(); Q_MAX];
+            unrolled!(i in 0..L::Q => {
+                let x = if h == 0 {
+                    _mm256_castps256_ps128(v[i])
+                } else {
+                    _mm256_extractf128_ps::<1>(v[i])
+                };
+                vd[i] = _mm256_cvtps_pd(x);
+            });
+            let (t, u) = terms::<__m256d, L, FORCING>(&vd, force[h], accel, r);
+            t.rho.spill(&mut m.rho[lane0..]);
+            for c in 0..3 {
+                u[c].spill(&mut m.u[c][lane0..]);
+            }
+            half[h] = Some(t);
+        }
+        let (Some(lo), Some(hi)) = (half[0], half[1]) else {
+            unreachable!("both halves are formed")
+        };
+        let join = |a: __m256d, b: __m256d| _mm256_set_m128(_mm256_cvtpd_ps(b), _mm256_cvtpd_ps(a));
+        let join3 = |a: [__m256d; 3], b: [__m256d; 3]| [0, 1, 2].map(|c| join(a[c], b[c]));
+        let t = Terms {
+            rho: join(lo.rho, hi.rho),
+            ueq: join3(lo.ueq, hi.ueq),
+            fo: join3(lo.fo, hi.fo),
+            vv: join3(lo.vv, hi.vv),
+            du: join3(lo.du, hi.du),
+            du2: join(lo.du2, hi.du2),
+            uu: join(lo.uu, hi.uu),
+            uf: join(lo.uf, hi.uf),
+        };
+        relax::<__m256, L, FORCING>(v, &t, r);
+    }
+}
+
+/// The collision proper on the populations `v` of `V::LANES` lanes ([`terms`], then
+/// [`relax`]); returns ρ and u_phys. Always inlined (see [`edot`]), so that `v` stays in
+/// registers.
 ///
 /// # Safety
 /// The CPU has `V`'s instruction set.
@@ -543,6 +673,42 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
     accel: [f64; 3],
     r: &Rates,
 ) -> (V, [V; 3]) {
+    // SAFETY: by the caller.
+    unsafe {
+        let (t, u_phys) = terms::<V, L, FORCING>(v, force, accel, r);
+        relax::<V, L, FORCING>(v, &t, r);
+        (t.rho, u_phys)
+    }
+}
+
+/// The per-node quantities the relaxation of every direction needs ([`terms`]), in the
+/// relaxation's lanes `R` (see `node::Terms`, the portable kernel's).
+#[derive(Clone, Copy)]
+pub(crate) struct Terms<R> {
+    rho: R,
+    ueq: [R; 3],
+    fo: [R; 3],
+    /// EDM: u + F/ρ and F/ρ, and |u + F/ρ|² − |u|².
+    vv: [R; 3],
+    du: [R; 3],
+    du2: R,
+    uu: R,
+    uf: R,
+}
+
+/// ρ, j (in the partial sums of the portable kernel), the force, the equilibrium
+/// velocity and the forcing scheme's terms of `v`'s lanes, in f64; and u_phys.
+///
+/// # Safety
+/// The CPU has `V`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn terms<V: Vector, L: Lattice, const FORCING: u8>(
+    v: &[V; Q_MAX],
+    force: [V; 3],
+    accel: [f64; 3],
+    r: &Rates,
+) -> (Terms<V>, [V; 3]) {
     // SAFETY: the CPU has V's instruction set (every vector operation below).
     unsafe {
         let zero = V::splat(0.0);
@@ -605,12 +771,45 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
             }
             du2 = dot3(&vv, &vv).sub(uu);
         }
+        let t = Terms {
+            rho,
+            ueq,
+            fo,
+            vv,
+            du,
+            du2,
+            uu,
+            uf,
+        };
+        (t, u_phys)
+    }
+}
+
+/// Relaxes the populations `v` (TRT, or BGK where ω⁺ = ω⁻) towards the equilibrium of
+/// `t`, with the forcing scheme's source, in the arithmetic of `R`: f64 lanes, or f32
+/// lanes for f32 storage (the portable kernel's `node::relax`, operation for operation).
+///
+/// # Safety
+/// The CPU has `R`'s instruction set.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
+    v: &mut [R; Q_MAX],
+    t: &Terms<R>,
+    r: &Rates,
+) {
+    // SAFETY: the CPU has R's instruction set (every vector operation below).
+    unsafe {
+        let zero = R::splat(0.0);
+        let k = |x: f64| R::splat(x);
+        let rho = t.rho;
         let (wp, wm) = (r.omega_plus, r.omega_minus);
         let gp = k(1.0 - 0.5 * wp);
         let gm = k(1.0 - 0.5 * wm);
         let (nwp, nwm) = (k(-wp), k(-wm));
-        let uu15 = k(1.5).mul(uu);
-        let uf3 = k(3.0).mul(uf);
+        let uu15 = k(1.5).mul(t.uu);
+        let uf3 = k(3.0).mul(t.uf);
+        let du2_15 = k(1.5).mul(t.du2);
 
         // Rest population.
         let w0 = L::W[0];
@@ -620,8 +819,7 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
         if FORCING == GUO {
             d0 = d0.add(gp.mul(k(w0).mul(zero.sub(uf3))));
         } else if FORCING == EDM {
-            let s = zero.sub(k(1.5).mul(du2));
-            d0 = d0.add(wr0.mul(s));
+            d0 = d0.add(wr0.mul(zero.sub(du2_15)));
         }
         v[0] = v[0].add(d0);
 
@@ -632,7 +830,7 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
                 let e = L::E[i];
                 let w = L::W[i];
                 let wr = k(w).mul(rho);
-                let eu = edot::<V>(e, &ueq);
+                let eu = edot::<R>(e, &t.ueq);
                 let feq_p = wr.mul(k(1.0).add(k(4.5).mul(eu).mul(eu)).sub(uu15));
                 let feq_m = wr.mul(k(3.0)).mul(eu);
                 let fp = k(0.5).mul(v[i].add(v[o]));
@@ -640,15 +838,15 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
                 let mut dp = nwp.mul(fp.sub(feq_p));
                 let mut dm = nwm.mul(fm.sub(feq_m));
                 if FORCING == GUO {
-                    let ef = edot::<V>(e, &fo);
+                    let ef = edot::<R>(e, &t.fo);
                     let even = k(w).mul(k(9.0).mul(eu).mul(ef).sub(uf3));
                     dp = dp.add(gp.mul(even));
-                    dm = dm.add(gm.mul(k(3.0 * w).mul(ef)));
+                    dm = dm.add(gm.mul(k(3.0).mul(k(w)).mul(ef)));
                 } else if FORCING == EDM {
-                    let ev = edot::<V>(e, &vv);
-                    let edu = edot::<V>(e, &du);
+                    let ev = edot::<R>(e, &t.vv);
+                    let edu = edot::<R>(e, &t.du);
                     let sq = ev.mul(ev).sub(eu.mul(eu));
-                    let even = wr.mul(k(4.5).mul(sq).sub(k(1.5).mul(du2)));
+                    let even = wr.mul(k(4.5).mul(sq).sub(du2_15));
                     dp = dp.add(even);
                     dm = dm.add(k(3.0).mul(wr).mul(edu));
                 }
@@ -656,7 +854,6 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
                 v[o] = v[o].add(dp.sub(dm));
             }
         });
-        (rho, u_phys)
     }
 }
 
@@ -731,6 +928,40 @@ unsafe fn collide_avx2<L: Lattice, const FORCING: u8>(
     unsafe { collide_with::<__m256d, L, FORCING>(f, force, accel, r, rho_out, u_out) }
 }
 
+/// [`collide_f32`] on the 8-lane chunk `f` of f32 values (the unit test's entry), as
+/// [`super::node::collide`] with `W = 8` and `T = f32`.
+///
+/// # Safety
+/// AVX2.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+unsafe fn collide_avx2_f32<L: Lattice, const FORCING: u8>(
+    f: &mut Chunk<LANES>,
+    force: &[[f64; LANES]; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    rho_out: &mut [f64; LANES],
+    u_out: &mut [[f64; LANES]; 3],
+) {
+    // SAFETY: AVX2 (this function's feature); every row holds LANES values.
+    unsafe {
+        let mut v = [_mm256_setzero_ps(); Q_MAX];
+        for i in 0..L::Q {
+            v[i] = _mm256_loadu_ps(f[i].map(|x| x as f32).as_ptr());
+        }
+        let fr = [0, 4].map(|l0| [0, 1, 2].map(|c| _mm256_loadu_pd(force[c][l0..].as_ptr())));
+        let mut m = ChunkMoments::zero();
+        collide_f32::<L, FORCING>(&mut v, fr, accel, r, &mut m);
+        for i in 0..L::Q {
+            let mut x = [0.0f32; LANES];
+            _mm256_storeu_ps(x.as_mut_ptr(), v[i]);
+            f[i] = x.map(f64::from);
+        }
+        *rho_out = m.rho;
+        *u_out = m.u;
+    }
+}
+
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
@@ -763,20 +994,29 @@ mod tests {
         (f, force)
     }
 
-    fn same<L: Lattice, const FORCING: u8>(rates: Rates, isa: Isa) {
+    /// The vector kernel of `isa` against the portable one on random chunks, for storage
+    /// `T` (f32: the chunks rounded to f32 values, as they are loaded from f32 storage).
+    fn same<L: Lattice, const FORCING: u8, T: Real>(rates: Rates, isa: Isa) {
         let mut rng = 0x9e37_79b9_7f4a_7c15u64;
         for _ in 0..200 {
-            let (f0, force) = chunk::<L>(&mut rng);
+            let (mut f0, force) = chunk::<L>(&mut rng);
+            for row in &mut f0 {
+                *row = row.map(|x| T::from_f64(x).to_f64());
+            }
             let accel = [1e-4, -2e-4, 3e-5];
             let (mut a, mut b) = (f0, f0);
             let (mut ra, mut rb) = ([0.0; LANES], [0.0; LANES]);
             let (mut ua, mut ub) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
-            crate::collision::node::collide::<L, FORCING, LANES>(
+            crate::collision::node::collide::<L, FORCING, LANES, T>(
                 &mut a, &force, accel, &rates, &mut ra, &mut ua,
             );
-            // SAFETY: called only with an instruction set the CPU has.
+            // SAFETY: called only with an instruction set the CPU has (f32: every
+            // vector ISA runs the AVX2 kernel, as `chunk` does).
             unsafe {
                 match isa {
+                    _ if T::BYTES == 4 => collide_avx2_f32::<L, FORCING>(
+                        &mut b, &force, accel, &rates, &mut rb, &mut ub,
+                    ),
                     Isa::Avx512 => collide_avx512::<L, FORCING>(
                         &mut b, &force, accel, &rates, &mut rb, &mut ub,
                     ),
@@ -787,9 +1027,20 @@ mod tests {
                 }
             }
             // Exact equality: the kernels perform the same IEEE operations.
-            assert_eq!(a, b, "{} forcing {FORCING} {}", L::NAME, isa.name());
+            assert_eq!(
+                a,
+                b,
+                "{} forcing {FORCING} {} {}",
+                L::NAME,
+                isa.name(),
+                T::NAME
+            );
             assert_eq!(ra, rb);
             assert_eq!(ua, ub);
+            if T::BYTES == 4 {
+                // The f32 relaxation's results are f32 values (stored without rounding).
+                assert!(b.iter().flatten().all(|&x| x as f32 as f64 == x));
+            }
         }
     }
 
@@ -817,13 +1068,19 @@ mod tests {
                 }
                 .rates(),
             ] {
-                same::<D3Q15, NONE>(rates, isa);
-                same::<D3Q15, GUO>(rates, isa);
-                same::<D3Q15, SHIFT>(rates, isa);
-                same::<D3Q15, EDM>(rates, isa);
-                same::<D3Q19, GUO>(rates, isa);
-                same::<D3Q27, GUO>(rates, isa);
-                same::<D3Q27, EDM>(rates, isa);
+                same::<D3Q15, NONE, f64>(rates, isa);
+                same::<D3Q15, GUO, f64>(rates, isa);
+                same::<D3Q15, SHIFT, f64>(rates, isa);
+                same::<D3Q15, EDM, f64>(rates, isa);
+                same::<D3Q19, GUO, f64>(rates, isa);
+                same::<D3Q27, GUO, f64>(rates, isa);
+                same::<D3Q27, EDM, f64>(rates, isa);
+                same::<D3Q15, NONE, f32>(rates, isa);
+                same::<D3Q15, GUO, f32>(rates, isa);
+                same::<D3Q15, SHIFT, f32>(rates, isa);
+                same::<D3Q15, EDM, f32>(rates, isa);
+                same::<D3Q19, GUO, f32>(rates, isa);
+                same::<D3Q27, EDM, f32>(rates, isa);
             }
         }
     }

@@ -3,14 +3,16 @@
 //! source ΔS_i = f_i^eq(ρ, u + F/ρ) − f_i^eq(ρ, u). Its coexistence densities do not
 //! depend on τ.
 
+use crate::real::Real;
+
 /// Even part of ΔS_i for one direction: w ρ [9/2 ((e·v)² − (e·u)²) − 3/2 (v² − u²)].
 #[inline(always)]
-pub(crate) fn source_even(w_rho: f64, eu: f64, ev: f64, du2: f64) -> f64 {
-    w_rho * (4.5 * (ev * ev - eu * eu) - 1.5 * du2)
+pub(crate) fn source_even<T: Real>(w_rho: T, eu: T, ev: T, du2: T) -> T {
+    w_rho * (T::from_f64(4.5) * (ev * ev - eu * eu) - T::from_f64(1.5) * du2)
 }
 
 /// Odd part: 3 w ρ e·Δu.
 #[inline(always)]
-pub(crate) fn source_odd(w_rho: f64, edu: f64) -> f64 {
-    3.0 * w_rho * edu
+pub(crate) fn source_odd<T: Real>(w_rho: T, edu: T) -> T {
+    T::from_f64(3.0) * w_rho * edu
 }

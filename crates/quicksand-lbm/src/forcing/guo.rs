@@ -6,14 +6,16 @@
 //! its even part takes (1 − ω⁺/2) and its odd part (1 − ω⁻/2). Second-order accurate;
 //! the Shan–Chen coexistence densities then depend somewhat on τ.
 
+use crate::real::Real;
+
 /// Even part of S_i (without the relaxation factor): w_i [9 (e·u)(e·F) − 3 u·F].
 #[inline(always)]
-pub(crate) fn source_even(w: f64, eu: f64, ef: f64, uf: f64) -> f64 {
-    w * (9.0 * eu * ef - 3.0 * uf)
+pub(crate) fn source_even<T: Real>(w: T, eu: T, ef: T, uf: T) -> T {
+    w * (T::from_f64(9.0) * eu * ef - T::from_f64(3.0) * uf)
 }
 
 /// Odd part of S_i: 3 w_i e·F.
 #[inline(always)]
-pub(crate) fn source_odd(w: f64, ef: f64) -> f64 {
-    3.0 * w * ef
+pub(crate) fn source_odd<T: Real>(w: T, ef: T) -> T {
+    T::from_f64(3.0) * w * ef
 }
