@@ -20,6 +20,13 @@ pub trait Real:
     const NAME: &'static str;
     /// Bytes per value.
     const BYTES: usize;
+    /// Whether the collision, relaxing in this type's arithmetic, gives the rest
+    /// population the change that closes the mass, Δ_0 = −Σ_(i≠0) Δ_i, instead of its own
+    /// relaxation (equal in exact arithmetic: BGK, TRT and every forcing scheme here
+    /// conserve mass). In f32 the equilibria's rounding errors repeat from step to step
+    /// at a nearly steady node and would otherwise drift the mass: 1.8e-4 over the f32
+    /// coexistence run (Guo, τ = 1, 20 000 steps) against −2e-5 relaxing in f64.
+    const CLOSES_MASS: bool;
     fn to_f64(self) -> f64;
     fn from_f64(v: f64) -> Self;
 }
@@ -27,6 +34,7 @@ pub trait Real:
 impl Real for f64 {
     const NAME: &'static str = "f64";
     const BYTES: usize = 8;
+    const CLOSES_MASS: bool = false;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
@@ -40,6 +48,7 @@ impl Real for f64 {
 impl Real for f32 {
     const NAME: &'static str = "f32";
     const BYTES: usize = 4;
+    const CLOSES_MASS: bool = true;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64

@@ -110,7 +110,7 @@ fn without_gas_it_is_the_single_component_fluid() {
     }
 }
 
-/// f32 storage (f64 arithmetic, as `Fluid`'s option): a gas bubble in a periodic box
+/// f32 storage (f64 arithmetic; `Fluid` relaxes f32 storage in f32): a gas bubble in a periodic box
 /// follows the f64 run. Measured after 400 steps: densities within 4.8e-8 of the maximum
 /// density, the f32 run's gas mass drift −3.2e-8 (f64: ~1e-14).
 #[test]

@@ -2,8 +2,9 @@
 //! mean-field mechanical-stability construction (computed by the crate) — within 3 %
 //! (liquid) and 10 % (vapour) for the velocity shift at τ = 1 and for the exact difference
 //! method, whose densities also do not depend on τ; Guo forcing keeps the liquid within
-//! 3 %. With f32 storage (f64 arithmetic) the same tolerances hold and the densities agree
-//! with f64 storage's. Bad input is an error naming the parameter, never a panic.
+//! 3 %. With f32 storage (moments and forces in f64, the relaxation in f32) the same
+//! tolerances hold, the densities agree with f64 storage's and the mass is kept. Bad input
+//! is an error naming the parameter, never a panic.
 //!
 //! Box 3 × 1 × 64 (the problem is 1-D): each case runs in a few seconds in release.
 
@@ -78,9 +79,15 @@ fn guo_keeps_the_liquid_within_three_percent() {
 /// f32 storage, velocity shift at τ = 1 and EDM at τ = 0.7: the f64 tolerances against
 /// mean field (3 %, 10 %), and the shift's densities within 1e-4 of f64 storage's. That
 /// bound: each run stops once the bulk densities change by less than 1e-7 per 1000 steps,
-/// and f32 rounding lets the total mass drift (measured −1.6e-5 over the run), which
-/// moves the bulk densities by about as much; 1e-4 covers both with room. Measured at
-/// nz = 64: ρ_l 2.0868517 (f32) vs 2.0868517 (f64), 2e-8 apart; ρ_v 1.1e-7 apart.
+/// and the f32 densities differ from f64's by up to 2e-5 in the longer 128-node runs
+/// (EDM at τ = 0.7); 1e-4 covers both with room. Measured at nz = 64: ρ_l 2.0868518 (f32)
+/// vs 2.0868517 (f64); ρ_v equal to 1e-8.
+///
+/// Mass: the f32 relaxation closes it in the rest population (`Real::CLOSES_MASS`), which
+/// leaves only the unbiased rounding of each stored population; measured drift −1.2e-7
+/// (shift) and −4.8e-7 (EDM) over the runs. Without the closure the f32 equilibria's
+/// rounding, the same at every step of a nearly steady node, drifted it by 1.8e-4 (Guo)
+/// and 5.3e-4 (EDM τ = 0.7) over 128-node runs: 5e-6 separates the two with room.
 #[test]
 fn f32_storage_matches_mean_field_and_f64() {
     let (rl, rv) = mean_field();
@@ -95,6 +102,8 @@ fn f32_storage_matches_mean_field_and_f64() {
         assert_eq!(r.inputs["precision"], "f32");
         assert!((metric(r, "rho_liquid") / rl - 1.0).abs() < 0.03);
         assert!((metric(r, "rho_vapor") / rv - 1.0).abs() < 0.10);
+        let drift = metric(r, "mass_drift");
+        assert!(drift.abs() < 5e-6, "mass drift {drift}");
     }
     let f64_shift = run(&case(Forcing::Shift, 1.0)).unwrap();
     assert_eq!(f64_shift.inputs["precision"], "f64");

@@ -51,8 +51,9 @@ fn conserved<L: Lattice, T: Real>(collision: Collision, tol: f64) {
 }
 
 // Tolerances: f64 sums over 600 nodes × 10 steps accumulate ~1e-13 relative round-off;
-// f32 storage rounds every population to 6e-8 relative each step, and rounding errors
-// do not cancel exactly, so allow 1e-5 of the total mass.
+// f32 storage relaxes in f32 and rounds every population to 6e-8 relative each step (the
+// rest population closes the mass, `Real::CLOSES_MASS`, but the stored values round),
+// and rounding errors do not cancel exactly, so allow 1e-5 of the total mass.
 #[test]
 fn bgk_and_trt_conserve_mass_and_momentum_f64() {
     for c in [

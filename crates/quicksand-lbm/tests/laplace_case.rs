@@ -28,8 +28,9 @@ fn small_bubbles_follow_laplace() {
     check_small(Precision::F64);
 }
 
-/// f32 storage, the same tolerances. Measured: R² 0.99996, σ +12.9 % of σ_flat (f64:
-/// 0.99996, +13.3 %); σ from the slope 0.05343 vs f64 0.05347, σ_flat 0.04734 vs 0.04719.
+/// f32 storage, the same tolerances. Measured (session 21, the f32 relaxation): R² 0.99996,
+/// σ +13.3 % of σ_flat, as f64; σ from the slope 0.0534696 / 0.0534697, σ_flat 0.0471930
+/// for both (relaxing in f64, session 18: 0.05343 vs f64 0.05347, 0.04734 vs 0.04719).
 /// ΔP ≈ 0.01 is far above f32's resolution of the densities (ρ ε ≈ 2e-7).
 #[test]
 fn f32_small_bubbles_follow_laplace() {
@@ -43,6 +44,7 @@ fn check_small(precision: Precision) {
     })
     .unwrap();
     assert_eq!(r.inputs["precision"], precision.name());
+    eprintln!("{}", r.to_text());
     let m = |k: &str| r.metrics[k].as_f64().unwrap();
     assert!(m("r2") >= 0.99, "{}", r.to_text());
     let (s, f) = (m("surface_tension"), m("flat_surface_tension"));

@@ -29,10 +29,11 @@ fn trt_magic_is_exact_at_any_tau() {
 
 /// f32 cannot reach the f64 bound 1e-10: the flow freezes once its per-step change is
 /// below half the spacing of the stored populations (derivation at `stagnation_bound`:
-/// 5.4e-5 at H = 8, τ = 0.9 and 1.4e-5 at τ = 2; 2.9e-4 at H = 16, τ = 0.8). Measured:
-/// 2.4e-5 / 2.8e-5 (D3Q15 / D3Q19) at τ = 0.9, 4.0e-6 / 4.5e-6 at τ = 2, 9.8e-5 at
-/// H = 16, τ = 0.8: 0.3–0.5 of the bound. The lower bound 1e-8 guards against f64
-/// storage slipping in (f64 reaches ~1e-14).
+/// 5.4e-5 at H = 8, τ = 0.9 and 1.4e-5 at τ = 2; 2.9e-4 at H = 16, τ = 0.8). Measured
+/// with the f32 relaxation (session 21): 1.6e-6 / 3.1e-7 (D3Q15 / D3Q19) at τ = 0.9,
+/// 1.5e-6 / 1.8e-6 at τ = 2, 8.8e-6 at H = 16, τ = 0.8: 0.006–0.12 of the bound (relaxing
+/// in f64: 2.4e-5 / 2.8e-5, 4.0e-6 / 4.5e-6, 9.8e-5). The lower bound 1e-8 guards
+/// against f64 storage slipping in (f64 reaches ~1e-14).
 #[test]
 fn trt_f32_stops_within_the_stagnation_bound() {
     for (n, tau) in [(8, 0.9), (8, 2.0), (16, 0.8)] {

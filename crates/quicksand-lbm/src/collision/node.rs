@@ -112,17 +112,21 @@ fn relax<L: Lattice, const FORCING: u8, const W: usize, T: Real>(
     let gm = k(1.0 - 0.5 * r.omega_minus);
     let (nwp, nwm) = (k(-r.omega_plus), k(-r.omega_minus));
     let w0 = k(L::W[0]);
-    for l in 0..W {
-        let feq0 = w0 * t.rho[l] * (k(1.0) - k(1.5) * t.uu[l]);
-        let mut d0 = nwp * (k(f[0][l]) - feq0);
-        let zero = k(0.0);
-        if FORCING == GUO {
-            d0 = d0 + gp * guo::source_even(w0, zero, zero, t.uf[l]);
-        } else if FORCING == EDM {
-            d0 = d0 + edm::source_even(w0 * t.rho[l], zero, zero, t.du2[l]);
+    let zero = k(0.0);
+    if !T::CLOSES_MASS {
+        for l in 0..W {
+            let feq0 = w0 * t.rho[l] * (k(1.0) - k(1.5) * t.uu[l]);
+            let mut d0 = nwp * (k(f[0][l]) - feq0);
+            if FORCING == GUO {
+                d0 = d0 + gp * guo::source_even(w0, zero, zero, t.uf[l]);
+            } else if FORCING == EDM {
+                d0 = d0 + edm::source_even(w0 * t.rho[l], zero, zero, t.du2[l]);
+            }
+            f[0][l] = (k(f[0][l]) + d0).to_f64();
         }
-        f[0][l] = (k(f[0][l]) + d0).to_f64();
     }
+    // Σ of the pairs' even changes, in pair order.
+    let mut even_sum = [zero; W];
     for i in 1..L::Q {
         let o = L::OPP[i];
         if o < i {
@@ -130,14 +134,22 @@ fn relax<L: Lattice, const FORCING: u8, const W: usize, T: Real>(
         }
         // o > i: split so that the two rows are visibly disjoint (lets the loop vectorise).
         let (lo, hi) = f.split_at_mut(o);
+        let g = [nwp, nwm, gp, gm];
         relax_pair::<FORCING, W, T>(
             &mut lo[i],
             &mut hi[0],
             L::E[i],
             L::W[i],
             t,
-            [nwp, nwm, gp, gm],
+            g,
+            &mut even_sum,
         );
+    }
+    if T::CLOSES_MASS {
+        // Each pair changes the mass by 2 dp.
+        for l in 0..W {
+            f[0][l] = (k(f[0][l]) + k(-2.0) * even_sum[l]).to_f64();
+        }
     }
 }
 
@@ -201,6 +213,7 @@ fn relax_pair<const FORCING: u8, const W: usize, T: Real>(
     w: f64,
     t: &Terms<T, W>,
     g: [T; 4],
+    even_sum: &mut [T; W],
 ) {
     let k = T::from_f64;
     let [nwp, nwm, gp, gm] = g;
@@ -228,5 +241,6 @@ fn relax_pair<const FORCING: u8, const W: usize, T: Real>(
         }
         fi[l] = (a + (dp + dm)).to_f64();
         fo_[l] = (b + (dp - dm)).to_f64();
+        even_sum[l] = even_sum[l] + dp;
     }
 }

@@ -83,6 +83,9 @@ pub(crate) fn isa() -> Isa {
 /// that inlines them (`chunk_avx512`, `chunk_avx2`, `chunk_f32`).
 #[cfg(target_arch = "x86_64")]
 pub(crate) trait Arith: Copy {
+    /// Whether the rest population takes the mass the other directions' changes leave
+    /// ([`crate::real::Real::CLOSES_MASS`]).
+    const CLOSES_MASS: bool;
     /// `x` in every lane (f32 lanes: rounded to nearest, as `x as f32`).
     ///
     /// # Safety
@@ -128,8 +131,9 @@ pub(crate) trait Vector: Arith {
 /// intrinsics.
 #[cfg(target_arch = "x86_64")]
 macro_rules! simple_ops {
-    (arith $t:ty, $splat:expr, $add:ident, $sub:ident, $mul:ident) => {
+    (arith $t:ty, $closes:literal, $splat:expr, $add:ident, $sub:ident, $mul:ident) => {
         impl Arith for $t {
+            const CLOSES_MASS: bool = $closes;
             #[inline(always)]
             unsafe fn splat(x: f64) -> Self {
                 // SAFETY: by the caller (likewise below).
@@ -152,12 +156,12 @@ macro_rules! simple_ops {
 }
 
 #[cfg(target_arch = "x86_64")]
-simple_ops!(arith __m512d, _mm512_set1_pd, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
+simple_ops!(arith __m512d, false, _mm512_set1_pd, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
 #[cfg(target_arch = "x86_64")]
-simple_ops!(arith __m256d, _mm256_set1_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+simple_ops!(arith __m256d, false, _mm256_set1_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
 // Eight f32 lanes: the relaxation of f32 populations (`chunk_f32`).
 #[cfg(target_arch = "x86_64")]
-simple_ops!(arith __m256, |x: f64| _mm256_set1_ps(x as f32), _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps);
+simple_ops!(arith __m256, true, |x: f64| _mm256_set1_ps(x as f32), _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps);
 
 /// Streaming (non-temporal) stores are not used: they made the step slower on the
 /// AVX-512 machine at every size measured, D3Q15: one core, f64, 27 vs 35 MLUPS at 100³
@@ -811,17 +815,20 @@ unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
         let uf3 = k(3.0).mul(t.uf);
         let du2_15 = k(1.5).mul(t.du2);
 
-        // Rest population.
-        let w0 = L::W[0];
-        let wr0 = k(w0).mul(rho);
-        let feq0 = wr0.mul(k(1.0).sub(uu15));
-        let mut d0 = nwp.mul(v[0].sub(feq0));
-        if FORCING == GUO {
-            d0 = d0.add(gp.mul(k(w0).mul(zero.sub(uf3))));
-        } else if FORCING == EDM {
-            d0 = d0.add(wr0.mul(zero.sub(du2_15)));
+        // Rest population (closing the mass: after the pairs).
+        if !R::CLOSES_MASS {
+            let w0 = L::W[0];
+            let wr0 = k(w0).mul(rho);
+            let feq0 = wr0.mul(k(1.0).sub(uu15));
+            let mut d0 = nwp.mul(v[0].sub(feq0));
+            if FORCING == GUO {
+                d0 = d0.add(gp.mul(k(w0).mul(zero.sub(uf3))));
+            } else if FORCING == EDM {
+                d0 = d0.add(wr0.mul(zero.sub(du2_15)));
+            }
+            v[0] = v[0].add(d0);
         }
-        v[0] = v[0].add(d0);
+        let mut even_sum = zero;
 
         // Pairs (i, ī), i < ī.
         unrolled!(i in 1..L::Q => {
@@ -852,8 +859,12 @@ unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
                 }
                 v[i] = v[i].add(dp.add(dm));
                 v[o] = v[o].add(dp.sub(dm));
+                even_sum = even_sum.add(dp);
             }
         });
+        if R::CLOSES_MASS {
+            v[0] = v[0].add(k(-2.0).mul(even_sum));
+        }
     }
 }
 

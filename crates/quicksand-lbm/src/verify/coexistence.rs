@@ -35,7 +35,7 @@ pub struct CoexistenceInput {
     /// BGK relaxation time.
     pub tau: f64,
     pub lattice: LatticeKind,
-    /// Storage of the populations (the kernels compute in f64 either way).
+    /// Storage of the populations (f32: moments and forces in f64, the relaxation in f32).
     pub precision: Precision,
     /// Box length across the interfaces (nodes).
     pub nz: usize,

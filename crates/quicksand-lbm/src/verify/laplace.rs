@@ -50,7 +50,7 @@ pub struct LaplaceInput {
     pub forcing: Forcing,
     pub tau: f64,
     pub lattice: LatticeKind,
-    /// Storage of the populations (the kernels compute in f64 either way).
+    /// Storage of the populations (f32: moments and forces in f64, the relaxation in f32).
     pub precision: Precision,
     /// Box side (nodes).
     pub n: usize,

@@ -29,7 +29,7 @@ pub struct PoiseuilleInput {
     /// Channel width H in nodes.
     pub n: usize,
     pub lattice: LatticeKind,
-    /// Storage of the populations (the kernels compute in f64 either way).
+    /// Storage of the populations (f32: moments and forces in f64, the relaxation in f32).
     pub precision: Precision,
     /// Peak velocity aimed at (sets g).
     pub u_max: f64,

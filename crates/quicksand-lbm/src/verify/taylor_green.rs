@@ -17,7 +17,7 @@ pub struct TaylorGreenInput {
     pub tau: f64,
     pub n: usize,
     pub lattice: LatticeKind,
-    /// Storage of the populations (the kernels compute in f64 either way).
+    /// Storage of the populations (f32: moments and forces in f64, the relaxation in f32).
     pub precision: Precision,
     /// Initial amplitude (lattice units); small, so that the flow is viscous.
     pub u0: f64,

@@ -66,7 +66,7 @@ pub struct ShanChenArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
-    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    /// Storage precision of the populations: f32 or f64 (f32: moments and forces in f64, the relaxation in f32).
     #[arg(long, default_value = "f64")]
     pub precision: String,
 }
@@ -115,7 +115,7 @@ pub struct PoiseuilleArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
-    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    /// Storage precision of the populations: f32 or f64 (f32: moments and forces in f64, the relaxation in f32).
     #[arg(long, default_value = "f64")]
     pub precision: String,
 }
@@ -131,7 +131,7 @@ pub struct TaylorGreenArgs {
     /// Lattice: d3q15, d3q19 or d3q27.
     #[arg(long, default_value = "d3q15")]
     pub lattice: String,
-    /// Storage precision of the populations: f32 or f64 (kernels compute in f64).
+    /// Storage precision of the populations: f32 or f64 (f32: moments and forces in f64, the relaxation in f32).
     #[arg(long, default_value = "f64")]
     pub precision: String,
 }
