@@ -506,6 +506,35 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
     }
 }
 
+/// Σ_i f_i of the W nodes whose population i starts at `src[at[i]]`, in direction order
+/// from 0.0 (as `node_psi` in [`psi_pass`]): in vector registers where the CPU has them.
+///
+/// # Safety
+/// `isa` is the caller's detection; no task writes the slots read.
+#[inline(always)]
+unsafe fn chunk_density<L: Lattice, T: Real>(
+    isa: Isa,
+    src: Pops<'_, T>,
+    at: &[usize; Q_MAX],
+) -> [f64; W] {
+    #[cfg(target_arch = "x86_64")]
+    if isa != Isa::Portable {
+        // SAFETY: by the caller.
+        return unsafe { vector::chunk_density::<L, T>(isa, src, at) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = isa;
+    let mut acc = [0.0f64; W];
+    for i in 0..L::Q {
+        // SAFETY: by the caller.
+        let s = unsafe { src.slice(at[i], W) };
+        for l in 0..W {
+            acc[l] += s[l].to_f64();
+        }
+    }
+    acc
+}
+
 /// Computes ψ(ρ) at every fluid node from the post-streaming density, and ψ_w at solid
 /// nodes (the wall pseudo-density, which sets wettability). `psi_of` is monomorphised.
 /// With `staging`, each row near a solid first stages its bounce-back
@@ -530,6 +559,7 @@ pub(crate) fn psi_pass<
 ) -> Vec<H::Plane> {
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
+    let isa = vector::isa();
     psi.par_chunks_mut(nxy)
         .enumerate()
         .map_init(
@@ -564,16 +594,12 @@ pub(crate) fn psi_pass<
                         while next < grid.nx - 1 {
                             let x0 = next.min(grid.nx - 1 - W);
                             next = x0 + W;
-                            let mut acc = [0.0f64; W];
+                            let mut at = [0usize; Q_MAX];
                             for i in 0..L::Q {
-                                let start =
-                                    ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
-                                // SAFETY: the slots this row pulls (`Pops`).
-                                let s = unsafe { inp.src.slice(start, W) };
-                                for l in 0..W {
-                                    acc[l] += s[l].to_f64();
-                                }
+                                at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
                             }
+                            // SAFETY: the slots this row pulls (`Pops`); `isa` detected.
+                            let acc = unsafe { chunk_density::<L, T>(isa, inp.src, &at) };
                             psi_row[x0..x0 + W].copy_from_slice(&psi_lanes(&acc));
                         }
                     }

@@ -423,6 +423,49 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     }
 }
 
+/// The density Σ_i f_i of [`LANES`] consecutive nodes whose population i starts at
+/// `src[at[i]]`, summed in direction order from 0.0 as the portable ψ pass does (the same
+/// bits), in AVX2 registers (on AVX-512 CPUs too): the ψ pass's chunks.
+///
+/// # Safety
+/// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) unsafe fn chunk_density<L: Lattice, T: Real>(
+    isa: Isa,
+    src: Pops<'_, T>,
+    at: &[usize; Q_MAX],
+) -> [f64; LANES] {
+    debug_assert_ne!(isa, Isa::Portable);
+    assert!(at[..L::Q].iter().all(|&a| a + LANES <= src.len()));
+    // SAFETY: AVX2 (by the caller: every vector ISA here has it); in bounds (checked).
+    unsafe { density_avx2::<L, T>(src, at) }
+}
+
+/// [`chunk_density`]'s body.
+///
+/// # Safety
+/// As [`chunk_density`], with the ranges in bounds; AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn density_avx2<L: Lattice, T: Real>(src: Pops<'_, T>, at: &[usize; Q_MAX]) -> [f64; LANES] {
+    // SAFETY: AVX2 (this function's feature); in bounds, by the caller.
+    unsafe {
+        let mut acc = [__m256d::splat(0.0); 2];
+        unrolled!(i in 0..L::Q => {
+            let p = src.ptr().add(at[i]);
+            for (h, a) in acc.iter_mut().enumerate() {
+                *a = a.add(__m256d::load(p.add(h * __m256d::LANES)));
+            }
+        });
+        let mut out = [0.0; LANES];
+        for (h, a) in acc.iter().enumerate() {
+            a.spill(&mut out[h * __m256d::LANES..]);
+        }
+        out
+    }
+}
+
 /// [`chunk`] with AVX-512: the 8 lanes at once.
 ///
 /// # Safety
