@@ -414,6 +414,7 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     // SAFETY: by the caller; the reads are in bounds (checked).
     unsafe {
         if T::BYTES == 4 {
+            // AVX2 on either vector ISA (every AVX-512 CPU has it).
             chunk_f32::<L, T, FORCING, D>(io)
         } else if isa == Isa::Avx512 {
             chunk_avx512::<L, T, FORCING, D>(io)
@@ -730,8 +731,9 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
 
 /// The per-node quantities the relaxation of every direction needs ([`terms`]), in the
 /// relaxation's lanes `R` (see `node::Terms`, the portable kernel's).
+#[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
-pub(crate) struct Terms<R> {
+struct Terms<R> {
     rho: R,
     ueq: [R; 3],
     fo: [R; 3],
