@@ -34,7 +34,7 @@ use crate::forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{chunks, collide_node, Pops, SyncPtr};
+use crate::stream_collide::{chunks, collide_node, Pops, RowEnds, SyncPtr};
 
 const W: usize = vector::LANES;
 
@@ -326,6 +326,22 @@ impl Kernel<'_> {
             // Chunks are laid out by the phase of the row start (the pull kernel's; the
             // odd step's stores are shifted by e_x and cannot all be aligned).
             let phase = (out.0 as usize / std::mem::size_of::<T>() + base) % W;
+            // The chunks' offsets grow with x0 = 1 ..= nx − 1 − W: the ranges of the first
+            // and the last one bound every chunk's (`vector::chunk` relies on this check).
+            let x_last = (g.nx - 1 - W) as isize;
+            assert!((0..L::Q).all(|i| rd0[i] + 1 >= 0));
+            assert!(vector::ranges_in(
+                (0..L::Q).map(|i| (rd0[i] + x_last) as usize),
+                view.len()
+            ));
+            if SC {
+                assert!(vector::ranges_in(
+                    (1..L::Q)
+                        .map(|i| (psi_row[i] as isize + x_last + L::E[i][0] as isize) as usize)
+                        .chain([base + x_last as usize]),
+                    self.psi.len()
+                ));
+            }
             for (x0, mask) in chunks(phase, g.nx) {
                 let (mut rd, mut wr) = ([0usize; Q_MAX], [0usize; Q_MAX]);
                 for i in 0..L::Q {
@@ -363,8 +379,32 @@ impl Kernel<'_> {
                 };
             }
         }
-        // The row's ends (whose neighbours wrap), or the whole row without the vector path.
-        for x in (0..g.nx).filter(|&x| !simd || x == 0 || x == g.nx - 1) {
+        #[cfg(target_arch = "x86_64")]
+        if simd {
+            let ends = RowEnds {
+                grid: g,
+                read: |i: usize, x: usize| self.pattern.read::<L>(g, i, x, y, z),
+                psi: self.psi,
+                g: self.g,
+                accel: self.accel,
+                rates: &self.rates,
+                y,
+                z,
+            };
+            // SAFETY: the CPU has `isa`; the ends' own slots (module doc).
+            let (f, _) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, view, 0b11) };
+            for (l, x) in [0, g.nx - 1].into_iter().enumerate() {
+                for (i, fi) in f.iter().enumerate().take(L::Q) {
+                    // SAFETY: this node's slot.
+                    unsafe { out.write(self.pattern.write::<L>(g, i, x, y, z), fi[l]) };
+                }
+            }
+            return;
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = simd;
+        // The whole row without the vector path.
+        for x in 0..g.nx {
             // SAFETY: by the caller.
             unsafe { self.node::<L, T, FORCING, SC>(view, out, x, y, z) };
         }

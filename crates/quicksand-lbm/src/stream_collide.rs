@@ -231,6 +231,91 @@ pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8
         .chain(tail)
 }
 
+/// A row's two end nodes, x = 0 and x = nx − 1, whose neighbours wrap, as lanes 0 and 1 of
+/// one vector chunk: the populations they pull (and, with Shan–Chen, the ψ of their
+/// neighbours) are gathered into contiguous stack rows and collided by the kernel that
+/// runs the rest of the row. The operations are those of the per-node path
+/// ([`collide_node`]), so the bits are the same, at one chunk's cost instead of two scalar
+/// nodes' (which were ~10 % of `bench lbm`'s f32 samples, session 22).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) struct RowEnds<'a, R> {
+    pub grid: &'a Grid,
+    /// The slot that population i of node (x, y, z) pulls, for `read(i, x)`.
+    pub read: R,
+    pub psi: &'a [f64],
+    pub g: f64,
+    pub accel: [f64; 3],
+    pub rates: &'a Rates,
+    pub y: usize,
+    pub z: usize,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
+    /// Collides the ends in `mask` (bit 0: x = 0, bit 1: x = nx − 1). Returns population i
+    /// of end l as `f[i][l]`, and the ends' moments as lanes 0 and 1.
+    ///
+    /// # Safety
+    /// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
+    #[inline(always)]
+    pub(crate) unsafe fn collide<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
+        &self,
+        isa: Isa,
+        src: Pops<'_, T>,
+        mask: u8,
+    ) -> ([[T; 2]; Q_MAX], vector::ChunkMoments) {
+        let g = self.grid;
+        let xs = [0, g.nx - 1];
+        // Lanes 2.. repeat lane 0: finite values, collided and not stored.
+        let mut f = [T::from_f64(0.0); Q_MAX * W];
+        let mut psi = [0.0f64; (Q_MAX + 1) * W];
+        for i in 0..L::Q {
+            let e = L::E[i];
+            for (l, &x) in xs.iter().enumerate() {
+                // SAFETY: a slot these nodes pull, not written concurrently (the caller).
+                f[i * W + l] = unsafe { src.get((self.read)(i, x)) };
+                if SC {
+                    psi[i * W + l] = self.psi[g.neighbor(x, self.y, self.z, e)];
+                }
+            }
+            for l in 2..W {
+                f[i * W + l] = f[i * W];
+                psi[i * W + l] = psi[i * W];
+            }
+        }
+        let center = Q_MAX * W;
+        if SC {
+            for l in 0..W {
+                psi[center + l] = self.psi[g.idx(xs[(l == 1) as usize], self.y, self.z)];
+            }
+        }
+        let at: [usize; Q_MAX] = std::array::from_fn(|i| i * W);
+        let mut out = [T::from_f64(0.0); Q_MAX * W];
+        // SAFETY: the CPU has `isa` (the caller); every range lies in the stack rows above.
+        let cm = unsafe {
+            vector::chunk::<L, T, FORCING, _>(
+                isa,
+                ChunkIo {
+                    src: Pops::new(&mut f),
+                    src_at: &at,
+                    dst: out.as_mut_ptr(),
+                    dst_of: |i| i * W,
+                    accel: self.accel,
+                    rates: self.rates,
+                    mask,
+                    sc: SC.then_some(vector::ShanChenRows {
+                        psi: &psi,
+                        at: &at,
+                        center,
+                        g: self.g,
+                    }),
+                },
+            )
+        };
+        (std::array::from_fn(|i| [out[i * W], out[i * W + 1]]), cm)
+    }
+}
+
 /// One fused stream–collide step over the whole box, writing `dst`.
 pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
@@ -301,6 +386,21 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     // multiple of W store whole aligned vectors (no store splits a cache line).
     let phase = (out.0 as usize / std::mem::size_of::<T>() + base) % W;
     let mut src_at = [0usize; Q_MAX];
+    // The chunks' offsets grow with x0 = 1 ..= nx − 1 − W: the ranges of the last one
+    // bound every chunk's (`vector::chunk` relies on this check).
+    let x_last = nx - 1 - W;
+    assert!(vector::ranges_in(
+        (0..L::Q).map(|i| ((src_row[i] + x_last) as isize - L::E[i][0] as isize) as usize),
+        inp.src.len()
+    ));
+    if SC {
+        assert!(vector::ranges_in(
+            (1..L::Q)
+                .map(|i| ((psi_row[i] + x_last) as isize + L::E[i][0] as isize) as usize)
+                .chain([base + x_last]),
+            inp.psi.len()
+        ));
+    }
     for (x0, mask) in chunks(phase, nx) {
         for i in 0..L::Q {
             src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
@@ -415,6 +515,53 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
         }
+    }
+    #[cfg(target_arch = "x86_64")]
+    if isa != Isa::Portable {
+        let ids = [base, base + nx - 1];
+        let mut mask = 0b11u8;
+        if flagged {
+            for (l, &id) in ids.iter().enumerate() {
+                if inp.owner[id] != FLUID {
+                    mask &= !(1 << l);
+                }
+            }
+        }
+        if mask == 0 {
+            return;
+        }
+        let ends = RowEnds {
+            grid,
+            read: |i: usize, x: usize| {
+                let e = L::E[i];
+                i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])
+            },
+            psi: inp.psi,
+            g: inp.g,
+            accel: inp.accel,
+            rates: &inp.rates,
+            y,
+            z,
+        };
+        // SAFETY: the CPU has `isa`; the slots these two nodes pull (`Pops`).
+        let (f, cm) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, inp.src, mask) };
+        for (l, &id) in ids.iter().enumerate() {
+            if mask & (1 << l) == 0 {
+                continue;
+            }
+            for (i, fi) in f.iter().enumerate().take(L::Q) {
+                // SAFETY: node `id` of this task's row.
+                unsafe { out.write(i * n + id, fi[l]) };
+            }
+            if let Some(m) = moments {
+                // SAFETY: as above.
+                unsafe {
+                    m.rho.write(id, cm.rho[l]);
+                    m.u.write(id, [cm.u[0][l], cm.u[1][l], cm.u[2][l]]);
+                }
+            }
+        }
+        return;
     }
     if flagged {
         unsafe { node::<L, T, FORCING, SC, true>(inp, out, moments, 0, y, z) };

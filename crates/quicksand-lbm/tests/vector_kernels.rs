@@ -1,6 +1,7 @@
 //! Invariant: the vector kernels (AVX-512 or AVX2, whichever the CPU has) and the
 //! portable kernels give the same populations, bit for bit (every non-zero value; see
-//! `collision/vector.rs`), over whole steps of a Shan–Chen fluid with a moving solid body, a body force and rows whose lengths put the
+//! `collision/vector.rs`), over whole steps of a Shan–Chen fluid with a moving solid body, a second body across the
+//! periodic x boundary (solid row ends), a body force and rows whose lengths put the
 //! head and tail chunks at every offset — so the vector path can be trusted wherever the
 //! portable one was verified. Where the CPU has neither, both runs take the portable
 //! path and the test checks only determinism.
@@ -40,14 +41,26 @@ fn run<L: Lattice, T: Real>(nx: usize, forcing: Forcing, vector: bool) -> (Vec<T
         velocity: [0.003, -0.001, 0.002],
         omega: [0.0, 0.001, 0.0005],
     });
+    // A second, translating body across the periodic x boundary: the rows' end nodes
+    // x = 0 and x = nx − 1 (gathered into one chunk by the vector path) are solid in some
+    // rows, next to a solid in others.
+    let wrap = fl.add_body(BodyMotion {
+        center: [0.0, 3.0, 6.0],
+        velocity: [-0.002, 0.001, 0.0],
+        omega: [0.0; 3],
+    });
     for z in 0..grid.nz {
         for y in 0..grid.ny {
             for x in 0..nx {
                 let d2 = (x as f64 - c[0]).powi(2)
                     + (y as f64 - c[1]).powi(2)
                     + (z as f64 - c[2]).powi(2);
+                let dx = x.min(nx - x) as f64;
+                let w2 = dx.powi(2) + (y as f64 - 3.0).powi(2) + (z as f64 - 6.0).powi(2);
                 if d2 < 7.0 {
                     fl.set_solid(grid.idx(x, y, z), b);
+                } else if w2 < 2.5 {
+                    fl.set_solid(grid.idx(x, y, z), wrap);
                 }
             }
         }

@@ -397,19 +397,21 @@ pub(crate) struct ChunkIo<'a, 'b, T, D> {
 /// collides, stores the lanes of `io.mask`; returns ρ and u of the lanes.
 ///
 /// # Safety
-/// `isa` is not [`Isa::Portable`] and the CPU has it; every index range of [`LANES`] is
-/// in bounds and the destination range is written by no other task.
+/// `isa` is not [`Isa::Portable`] and the CPU has it; every range the chunk reads lies in
+/// its slice ([`ranges_in`]: the callers check it once per row, not here per chunk) and
+/// the destination range is written by no other task.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
     isa: Isa,
     io: ChunkIo<'_, '_, T, D>,
 ) -> ChunkMoments {
-    // The ranges the chunk reads, checked once here instead of at each load.
-    let last = |at: &[usize]| at.iter().fold(0, |m, &a| m.max(a)) + LANES;
-    assert!(last(&io.src_at[..L::Q]) <= io.src.len());
+    debug_assert!(ranges_in(io.src_at[..L::Q].iter().copied(), io.src.len()));
     if let Some(sc) = io.sc {
-        assert!(last(&sc.at[1..L::Q]).max(sc.center + LANES) <= sc.psi.len());
+        debug_assert!(ranges_in(
+            sc.at[1..L::Q].iter().copied().chain([sc.center]),
+            sc.psi.len()
+        ));
     }
     // SAFETY: by the caller; the reads are in bounds (checked).
     unsafe {
@@ -422,6 +424,13 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
             chunk_avx2::<L, T, FORCING, D>(io)
         }
     }
+}
+
+/// Whether every range of [`LANES`] elements that starts at one of `starts` lies in a
+/// slice of `len`: what [`chunk`] needs of its source and ψ offsets. A row's chunks read
+/// at offsets that grow with x, so the callers check the row's first and last chunk.
+pub(crate) fn ranges_in(mut starts: impl Iterator<Item = usize>, len: usize) -> bool {
+    starts.all(|a| a.checked_add(LANES).is_some_and(|end| end <= len))
 }
 
 /// The density Σ_i f_i of [`LANES`] consecutive nodes whose population i starts at
@@ -621,37 +630,128 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
     let mut m = ChunkMoments::zero();
     // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
     unsafe {
-        let mut v = [_mm256_setzero_ps(); Q_MAX];
-        unrolled!(i in 0..L::Q => {
-            let s = io.src.ptr().add(io.src_at[i]);
-            v[i] = _mm256_loadu_ps(s.cast::<f32>());
-            _mm_prefetch::<_MM_HINT_T0>(s.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
-        });
         let force = [0, __m256d::LANES].map(|lane0| sc_force::<__m256d, L, T, D>(&io, lane0));
-        collide_f32::<L, FORCING>(&mut v, force, io.accel, io.rates, &mut m);
-        let full = io.mask == 0xff;
         let lane = |l: u8| -(((io.mask >> l) & 1) as i32);
-        let mask = _mm256_set_epi32(
-            lane(7),
-            lane(6),
-            lane(5),
-            lane(4),
-            lane(3),
-            lane(2),
-            lane(1),
-            lane(0),
-        );
-        unrolled!(i in 0..L::Q => {
-            let d = io.dst.add((io.dst_of)(i)).cast::<f32>();
-            if full {
-                _mm256_storeu_ps(d, v[i]);
-            } else {
-                _mm256_maskstore_ps(d, mask, v[i]);
-            }
-            _mm_prefetch::<_MM_HINT_ET0>(d.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
-        });
+        let mut grids = InGrids {
+            io: &io,
+            full: io.mask == 0xff,
+            mask: _mm256_set_epi32(
+                lane(7),
+                lane(6),
+                lane(5),
+                lane(4),
+                lane(3),
+                lane(2),
+                lane(1),
+                lane(0),
+            ),
+        };
+        collide_f32::<L, FORCING, _>(&mut grids, force, io.accel, io.rates, &mut m);
     }
     m
+}
+
+/// A chunk's populations as the collision reads and writes them (`get` and `set` of
+/// direction i): vector registers (an array), or the grids themselves ([`InGrids`]).
+#[cfg(target_arch = "x86_64")]
+trait Slots<R> {
+    /// # Safety
+    /// The CPU has `R`'s instruction set; for [`InGrids`], as [`chunk`].
+    unsafe fn get(&self, i: usize) -> R;
+    /// # Safety
+    /// As `get`.
+    unsafe fn set(&mut self, i: usize, v: R);
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<R: Copy> Slots<R> for [R; Q_MAX] {
+    #[inline(always)]
+    unsafe fn get(&self, i: usize) -> R {
+        self[i]
+    }
+    #[inline(always)]
+    unsafe fn set(&mut self, i: usize, v: R) {
+        self[i] = v;
+    }
+}
+
+/// f32 populations of eight lanes, also read as f64 halves of four.
+#[cfg(target_arch = "x86_64")]
+trait F32Slots: Slots<__m256> {
+    /// Population i of lanes 4h..4h + 4, in f64.
+    ///
+    /// # Safety
+    /// As [`Slots::get`].
+    unsafe fn half(&self, i: usize, h: usize) -> __m256d;
+}
+
+#[cfg(target_arch = "x86_64")]
+impl F32Slots for [__m256; Q_MAX] {
+    #[inline(always)]
+    unsafe fn half(&self, i: usize, h: usize) -> __m256d {
+        // SAFETY: AVX2, by the caller.
+        unsafe {
+            _mm256_cvtps_pd(if h == 0 {
+                _mm256_castps256_ps128(self[i])
+            } else {
+                _mm256_extractf128_ps::<1>(self[i])
+            })
+        }
+    }
+}
+
+/// [`chunk_f32`]'s populations in the grids: each is loaded where the collision uses it
+/// (its f64 halves for the moments, then the f32 vector for the relaxation, from L1) and
+/// stored as soon as it is relaxed, so that the fifteen of D3Q15 need not all be held at
+/// once: beside the collision's temporaries they do not fit in AVX2's sixteen registers,
+/// and an array of them spilled to the stack (session 22: 152 stack moves per chunk).
+#[cfg(target_arch = "x86_64")]
+struct InGrids<'c, 'a, 'b, T, D> {
+    io: &'c ChunkIo<'a, 'b, T, D>,
+    full: bool,
+    mask: __m256i,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<T: Real, D: Fn(usize) -> usize> Slots<__m256> for InGrids<'_, '_, '_, T, D> {
+    #[inline(always)]
+    unsafe fn get(&self, i: usize) -> __m256 {
+        // SAFETY: the slots this chunk pulls (`Pops`; in bounds, by the caller); AVX2.
+        unsafe { _mm256_loadu_ps(self.io.src.ptr().add(self.io.src_at[i]).cast::<f32>()) }
+    }
+
+    #[inline(always)]
+    unsafe fn set(&mut self, i: usize, v: __m256) {
+        // SAFETY: this chunk's destination slots (the caller); AVX2.
+        unsafe {
+            let d = self.io.dst.add((self.io.dst_of)(i)).cast::<f32>();
+            if self.full {
+                _mm256_storeu_ps(d, v);
+            } else {
+                _mm256_maskstore_ps(d, self.mask, v);
+            }
+            _mm_prefetch::<_MM_HINT_ET0>(d.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<T: Real, D: Fn(usize) -> usize> F32Slots for InGrids<'_, '_, '_, T, D> {
+    #[inline(always)]
+    unsafe fn half(&self, i: usize, h: usize) -> __m256d {
+        // SAFETY: as `get`.
+        unsafe {
+            let s = self
+                .io
+                .src
+                .ptr()
+                .add(self.io.src_at[i] + h * __m256d::LANES);
+            if h == 0 {
+                _mm_prefetch::<_MM_HINT_T0>(s.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
+            }
+            __m256d::load(s)
+        }
+    }
 }
 
 /// The collision of [`chunk_f32`] on the f32 populations `v` of eight lanes, under the
@@ -661,8 +761,8 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
 /// AVX2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn collide_f32<L: Lattice, const FORCING: u8>(
-    v: &mut [__m256; Q_MAX],
+unsafe fn collide_f32<L: Lattice, const FORCING: u8, S: F32Slots>(
+    v: &mut S,
     force: [[__m256d; 3]; 2],
     accel: [f64; 3],
     r: &Rates,
@@ -672,16 +772,9 @@ unsafe fn collide_f32<L: Lattice, const FORCING: u8>(
     unsafe {
         let mut half = [None; 2];
         for (h, lane0) in [0, __m256d::LANES].into_iter().enumerate() {
-            let mut vd = [_mm256_setzero_pd(); Q_MAX];
-            unrolled!(i in 0..L::Q => {
-                let x = if h == 0 {
-                    _mm256_castps256_ps128(v[i])
-                } else {
-                    _mm256_extractf128_ps::<1>(v[i])
-                };
-                vd[i] = _mm256_cvtps_pd(x);
-            });
-            let (t, u) = terms::<__m256d, L, FORCING>(&vd, force[h], accel, r);
+            // AVX2, by the caller (inside this unsafe block).
+            let vd = |i| v.half(i, h);
+            let (t, u) = terms::<__m256d, L, FORCING>(vd, force[h], accel, r);
             t.rho.spill(&mut m.rho[lane0..]);
             for c in 0..3 {
                 u[c].spill(&mut m.u[c][lane0..]);
@@ -723,7 +816,7 @@ unsafe fn collide_regs<V: Vector, L: Lattice, const FORCING: u8>(
 ) -> (V, [V; 3]) {
     // SAFETY: by the caller.
     unsafe {
-        let (t, u_phys) = terms::<V, L, FORCING>(v, force, accel, r);
+        let (t, u_phys) = terms::<V, L, FORCING>(|i| v[i], force, accel, r);
         relax::<V, L, FORCING>(v, &t, r);
         (t.rho, u_phys)
     }
@@ -753,7 +846,7 @@ struct Terms<R> {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn terms<V: Vector, L: Lattice, const FORCING: u8>(
-    v: &[V; Q_MAX],
+    v: impl Fn(usize) -> V,
     force: [V; 3],
     accel: [f64; 3],
     r: &Rates,
@@ -765,14 +858,15 @@ unsafe fn terms<V: Vector, L: Lattice, const FORCING: u8>(
         // ρ and j from the direction pairs, in the partial sums of the portable kernel
         // (`node::moments`; j's first terms taken as they are, equal to 0 ± m but for
         // the sign of a zero; the flags fold away in the unrolled code).
-        let mut rs = [v[0], zero, zero, zero];
+        let mut rs = [v(0), zero, zero, zero];
         let mut js = [[zero; 2]; 3];
         let mut open = [[false; 2]; 3];
         unrolled!(i in 1..L::Q => {
             let o = L::OPP[i];
             if o > i {
-                let p = v[i].add(v[o]);
-                let m = v[i].sub(v[o]);
+                let (a, b) = (v(i), v(o));
+                let p = a.add(b);
+                let m = a.sub(b);
                 rs[i % 4] = rs[i % 4].add(p);
                 for c in 0..3 {
                     let (a, h) = (&mut js[c][i % 2], &mut open[c][i % 2]);
@@ -843,7 +937,7 @@ unsafe fn terms<V: Vector, L: Lattice, const FORCING: u8>(
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
-    v: &mut [R; Q_MAX],
+    v: &mut impl Slots<R>,
     t: &Terms<R>,
     r: &Rates,
 ) {
@@ -865,13 +959,14 @@ unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
             let w0 = L::W[0];
             let wr0 = k(w0).mul(rho);
             let feq0 = wr0.mul(k(1.0).sub(uu15));
-            let mut d0 = nwp.mul(v[0].sub(feq0));
+            let f0 = v.get(0);
+            let mut d0 = nwp.mul(f0.sub(feq0));
             if FORCING == GUO {
                 d0 = d0.add(gp.mul(k(w0).mul(zero.sub(uf3))));
             } else if FORCING == EDM {
                 d0 = d0.add(wr0.mul(zero.sub(du2_15)));
             }
-            v[0] = v[0].add(d0);
+            v.set(0, f0.add(d0));
         }
         let mut even_sum = zero;
 
@@ -885,8 +980,9 @@ unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
                 let eu = edot::<R>(e, &t.ueq);
                 let feq_p = wr.mul(k(1.0).add(k(4.5).mul(eu).mul(eu)).sub(uu15));
                 let feq_m = wr.mul(k(3.0)).mul(eu);
-                let fp = k(0.5).mul(v[i].add(v[o]));
-                let fm = k(0.5).mul(v[i].sub(v[o]));
+                let (fa, fb) = (v.get(i), v.get(o));
+                let fp = k(0.5).mul(fa.add(fb));
+                let fm = k(0.5).mul(fa.sub(fb));
                 let mut dp = nwp.mul(fp.sub(feq_p));
                 let mut dm = nwm.mul(fm.sub(feq_m));
                 if FORCING == GUO {
@@ -902,13 +998,13 @@ unsafe fn relax<R: Arith, L: Lattice, const FORCING: u8>(
                     dp = dp.add(even);
                     dm = dm.add(k(3.0).mul(wr).mul(edu));
                 }
-                v[i] = v[i].add(dp.add(dm));
-                v[o] = v[o].add(dp.sub(dm));
+                v.set(i, fa.add(dp.add(dm)));
+                v.set(o, fb.add(dp.sub(dm)));
                 even_sum = even_sum.add(dp);
             }
         });
         if R::CLOSES_MASS {
-            v[0] = v[0].add(k(-2.0).mul(even_sum));
+            v.set(0, v.get(0).add(k(-2.0).mul(even_sum)));
         }
     }
 }
@@ -1007,7 +1103,7 @@ unsafe fn collide_avx2_f32<L: Lattice, const FORCING: u8>(
         }
         let fr = [0, 4].map(|l0| [0, 1, 2].map(|c| _mm256_loadu_pd(force[c][l0..].as_ptr())));
         let mut m = ChunkMoments::zero();
-        collide_f32::<L, FORCING>(&mut v, fr, accel, r, &mut m);
+        collide_f32::<L, FORCING, _>(&mut v, fr, accel, r, &mut m);
         for i in 0..L::Q {
             let mut x = [0.0f32; LANES];
             _mm256_storeu_ps(x.as_mut_ptr(), v[i]);
