@@ -270,7 +270,7 @@ impl Vector for __m256d {
     }
     #[inline(always)]
     unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8) {
-        let lane = |l: u8| -(((mask >> l) & 1) as i64);
+        let lane = |l: u8| lane_mask(mask, l);
         let full = mask & 0xf == 0xf;
         unsafe {
             if T::BYTES == 8 {
@@ -424,6 +424,14 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
             chunk_avx2::<L, T, FORCING, D>(io)
         }
     }
+}
+
+/// The mask-store element of lane `l` under the lane bits `mask`: all ones where the lane
+/// is stored, 0 where not (the f64 and the f32 masked stores).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn lane_mask(mask: u8, l: u8) -> i64 {
+    -(((mask >> l) & 1) as i64)
 }
 
 /// Whether every range of [`LANES`] elements that starts at one of `starts` lies in a
@@ -631,7 +639,7 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
     // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
     unsafe {
         let force = [0, __m256d::LANES].map(|lane0| sc_force::<__m256d, L, T, D>(&io, lane0));
-        let lane = |l: u8| -(((io.mask >> l) & 1) as i32);
+        let lane = |l: u8| lane_mask(io.mask, l) as i32;
         let mut grids = InGrids {
             io: &io,
             full: io.mask == 0xff,
