@@ -235,8 +235,9 @@ pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8
 /// one vector chunk: the populations they pull (and, with Shan–Chen, the ψ of their
 /// neighbours) are gathered into contiguous stack rows and collided by the kernel that
 /// runs the rest of the row. The operations are those of the per-node path
-/// ([`collide_node`]), so the bits are the same, at one chunk's cost instead of two scalar
-/// nodes' (which were ~10 % of `bench lbm`'s f32 samples, session 22).
+/// ([`collide_node`]), so the bits are the same. The two scalar nodes were ~10 % of
+/// `bench lbm`'s f32 samples (session 22); the gathered chunk costs ~5 % of them, and the
+/// MLUPS moved by no more than the noise.
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) struct RowEnds<'a, R> {
     pub grid: &'a Grid,
@@ -280,7 +281,9 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
             }
             for l in 2..W {
                 f[i * W + l] = f[i * W];
-                psi[i * W + l] = psi[i * W];
+                if SC {
+                    psi[i * W + l] = psi[i * W];
+                }
             }
         }
         let center = Q_MAX * W;
@@ -430,7 +433,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
             // SAFETY: the CPU has `isa` (the caller's detection); the source ranges lie in
-            // `src` (bounds checked inside); this task owns row (y, z) of `out`,
+            // `src` (checked for the row above); this task owns row (y, z) of `out`,
             // [base + x0, + W) of it.
             let cm = unsafe {
                 vector::chunk::<L, T, FORCING, _>(
