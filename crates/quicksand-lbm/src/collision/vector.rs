@@ -413,7 +413,7 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
             sc.psi.len()
         ));
     }
-    // SAFETY: by the caller; the reads are in bounds (checked).
+    // SAFETY: by the caller, who checks the reads' ranges once per row (`ranges_in`).
     unsafe {
         if T::BYTES == 4 {
             // AVX2 on either vector ISA (every AVX-512 CPU has it).
@@ -547,7 +547,7 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
     unsafe {
         let mut v = [V::splat(0.0); Q_MAX];
         unrolled!(i in 0..L::Q => {
-            // The slots this chunk pulls (`Pops`; in bounds, checked by `chunk`).
+            // The slots this chunk pulls (`Pops`; in bounds, checked per row by the caller).
             let s = io.src.ptr().add(io.src_at[i] + lane0);
             v[i] = V::load(s);
             // Software prefetch a few lines ahead: 2 × Q streams per thread are more than
@@ -592,7 +592,7 @@ unsafe fn sc_force<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
         return force;
     };
     // SAFETY: the CPU has V's instruction set; the ψ ranges are in bounds (checked by
-    // `chunk`).
+    // `chunk`'s callers, once per row).
     unsafe {
         unrolled!(i in 1..L::Q => {
             let e = L::E[i];
