@@ -392,7 +392,7 @@ impl Kernel<'_> {
                 z,
             };
             // SAFETY: the CPU has `isa`; the ends' own slots (module doc).
-            let (f, _) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, view, 0b11) };
+            let (f, _) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, view) };
             for (l, x) in [0, g.nx - 1].into_iter().enumerate() {
                 for (i, fi) in f.iter().enumerate().take(L::Q) {
                     // SAFETY: this node's slot.

@@ -30,6 +30,8 @@ use std::time::Instant;
 
 /// Nodes per chunk of the fast path: one AVX-512 vector of f64, or two AVX2 ones.
 const W: usize = vector::LANES;
+/// The lane bits of a whole chunk.
+const FULL: u8 = ((1u32 << W) - 1) as u8;
 
 /// Node flags: plain fluid, fluid next to a solid (bounce-back links), solid.
 pub(crate) const PLAIN: u8 = 0;
@@ -213,7 +215,6 @@ unsafe fn store_chunk<T: Real>(dst: *mut T, src: &[f64; W], mask: u8) {
 /// nx ≥ W + 2.
 #[inline(always)]
 pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8)> {
-    let full = ((1u32 << W) - 1) as u8;
     // First x ≥ 1 with (phase + x) % W == 0.
     let mut a = (W - phase) % W;
     if a == 0 {
@@ -224,10 +225,10 @@ pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8
     let end = a + n_aligned * W;
     let tail = (end < nx - 1).then(|| {
         let x0 = nx - 1 - W;
-        (x0, ((full as u32) << (end - x0)) as u8)
+        (x0, ((FULL as u32) << (end - x0)) as u8)
     });
     head.into_iter()
-        .chain((0..n_aligned).map(move |k| (a + k * W, full)))
+        .chain((0..n_aligned).map(move |k| (a + k * W, FULL)))
         .chain(tail)
 }
 
@@ -253,8 +254,9 @@ pub(crate) struct RowEnds<'a, R> {
 
 #[cfg(target_arch = "x86_64")]
 impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
-    /// Collides the ends in `mask` (bit 0: x = 0, bit 1: x = nx − 1). Returns population i
-    /// of end l as `f[i][l]`, and the ends' moments as lanes 0 and 1.
+    /// Collides both ends (lane 0: x = 0, lane 1: x = nx − 1). Returns population i of end
+    /// l as `f[i][l]`, and the ends' moments as lanes 0 and 1; the caller stores the ends
+    /// that are fluid.
     ///
     /// # Safety
     /// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
@@ -263,7 +265,6 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
         &self,
         isa: Isa,
         src: Pops<'_, T>,
-        mask: u8,
     ) -> ([[T; 2]; Q_MAX], vector::ChunkMoments) {
         let g = self.grid;
         let xs = [0, g.nx - 1];
@@ -305,7 +306,10 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
                     dst_of: |i| i * W,
                     accel: self.accel,
                     rates: self.rates,
-                    mask,
+                    // Whole stores into the stack rows: f32 lanes are one 8-lane chunk;
+                    // f64 ones two 4-lane halves (AVX2), of which lanes 0 and 1 need
+                    // only the first.
+                    mask: if T::BYTES == 4 { FULL } else { 0x0f },
                     sc: SC.then_some(vector::ShanChenRows {
                         psi: &psi,
                         at: &at,
@@ -425,6 +429,14 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         let mask = mask & !solid;
         #[cfg(target_arch = "x86_64")]
         if isa != Isa::Portable {
+            // A head or tail chunk with no solid lane stores whole vectors: the lanes
+            // outside `mask` are the neighbouring chunk's first or last nodes, computed
+            // from the same sources with the same lane-wise arithmetic, so they get the
+            // bits that chunk stores too (the two grids of the pull: no chunk reads
+            // `dst`). A masked store (`vmaskmov`) costs ~9 % of a plain copy of the
+            // streams on Zen 3 (session 22); the whole store, +12 % MLUPS on one and
+            // two threads (session 23, f32).
+            let store = if solid == 0 { FULL } else { mask };
             // Straight from `src` through the registers into `dst`.
             let mut psi_at = [0usize; Q_MAX];
             if SC {
@@ -445,7 +457,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         dst_of: |i| base + x0 + i * n,
                         accel: inp.accel,
                         rates: &inp.rates,
-                        mask,
+                        mask: store,
                         sc: SC.then_some(vector::ShanChenRows {
                             psi: inp.psi,
                             at: &psi_at,
@@ -547,7 +559,7 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             z,
         };
         // SAFETY: the CPU has `isa`; the slots these two nodes pull (`Pops`).
-        let (f, cm) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, inp.src, mask) };
+        let (f, cm) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, inp.src) };
         for (l, &id) in ids.iter().enumerate() {
             if mask & (1 << l) == 0 {
                 continue;
