@@ -34,7 +34,7 @@ use crate::forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{chunks, collide_node, Pops, RowEnds, SyncPtr};
+use crate::stream_collide::{chunks, collide_node, Pops, RowEnds, SyncPtr, ENDS_ROWS};
 
 const W: usize = vector::LANES;
 
@@ -292,10 +292,19 @@ impl Kernel<'_> {
             Isa::Portable
         };
         (0..g.nz).into_par_iter().for_each(|z| {
+            let mut y0 = 0;
             for y in 0..g.ny {
                 // SAFETY: the nodes of row (y, z) read and write slots no other node
                 // touches in this step (module doc).
                 unsafe { self.row::<L, T, FORCING, SC>(view, out, isa, y, z) };
+                if isa != Isa::Portable && (y + 1 - y0 == ENDS_ROWS || y + 1 == g.ny) {
+                    // SAFETY: as `row`, for the ends of rows y0 ..= y.
+                    #[cfg(target_arch = "x86_64")]
+                    unsafe {
+                        self.ends::<L, T, FORCING, SC>(view, out, isa, y0, y + 1 - y0, z)
+                    };
+                    y0 = y + 1;
+                }
             }
         });
     }
@@ -379,26 +388,8 @@ impl Kernel<'_> {
                 };
             }
         }
-        #[cfg(target_arch = "x86_64")]
+        // The vector path's ends: `ends`, after the row.
         if simd {
-            let ends = RowEnds {
-                grid: g,
-                read: |i: usize, x: usize| self.pattern.read::<L>(g, i, x, y, z),
-                psi: self.psi,
-                g: self.g,
-                accel: self.accel,
-                rates: &self.rates,
-                y,
-                z,
-            };
-            // SAFETY: the CPU has `isa`; the ends' own slots (module doc).
-            let (f, _) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, view) };
-            for (l, x) in [0, g.nx - 1].into_iter().enumerate() {
-                for (i, fi) in f.iter().enumerate().take(L::Q) {
-                    // SAFETY: this node's slot.
-                    unsafe { out.write(self.pattern.write::<L>(g, i, x, y, z), fi[l]) };
-                }
-            }
             return;
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -407,6 +398,46 @@ impl Kernel<'_> {
         for x in 0..g.nx {
             // SAFETY: by the caller.
             unsafe { self.node::<L, T, FORCING, SC>(view, out, x, y, z) };
+        }
+    }
+
+    /// The ends of rows y0 .. y0 + rows of plane z, collided as one vector chunk
+    /// ([`RowEnds`]).
+    ///
+    /// # Safety
+    /// Touches only those nodes' own slots (module doc); the CPU has `isa`, which is not
+    /// [`Isa::Portable`].
+    #[cfg(target_arch = "x86_64")]
+    #[inline(never)]
+    unsafe fn ends<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
+        &self,
+        view: Pops<'_, T>,
+        out: SyncPtr<T>,
+        isa: Isa,
+        y0: usize,
+        rows: usize,
+        z: usize,
+    ) {
+        let g = &self.grid;
+        let ends = RowEnds {
+            grid: g,
+            read: |i: usize, x: usize, y: usize| self.pattern.read::<L>(g, i, x, y, z),
+            psi: self.psi,
+            g: self.g,
+            accel: self.accel,
+            rates: &self.rates,
+            y0,
+            rows,
+            z,
+        };
+        // SAFETY: the CPU has `isa`; the ends' own slots (module doc).
+        let (f, _) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, view) };
+        for l in 0..2 * rows {
+            let (x, y) = ends.node(l);
+            for (i, fi) in f.iter().enumerate().take(L::Q) {
+                // SAFETY: this node's slot.
+                unsafe { out.write(self.pattern.write::<L>(g, i, x, y, z), fi[l]) };
+            }
         }
     }
 

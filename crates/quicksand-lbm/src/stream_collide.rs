@@ -232,31 +232,50 @@ pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8
         .chain(tail)
 }
 
-/// A row's two end nodes, x = 0 and x = nx − 1, whose neighbours wrap, as lanes 0 and 1 of
-/// one vector chunk: the populations they pull (and, with Shan–Chen, the ψ of their
-/// neighbours) are gathered into contiguous stack rows and collided by the kernel that
-/// runs the rest of the row. The operations are those of the per-node path
-/// ([`collide_node`]), so the bits are the same. The two scalar nodes were ~10 % of
-/// `bench lbm`'s f32 samples (session 22); the gathered chunk costs ~5 % of them, and the
-/// MLUPS moved by no more than the noise.
+/// Rows whose ends [`RowEnds`] collides as one chunk: two end nodes per row.
+pub(crate) const ENDS_ROWS: usize = W / 2;
+
+/// The end nodes x = 0 and x = nx − 1 of up to [`ENDS_ROWS`] consecutive rows of a plane,
+/// whose neighbours wrap, as the lanes of one vector chunk (lane 2k: x = 0 of row y0 + k,
+/// lane 2k + 1: its x = nx − 1): the populations they pull (and, with Shan–Chen, the ψ of
+/// their neighbours) are gathered into contiguous stack rows and collided by the kernel
+/// that runs the rest of the rows. The operations are those of the per-node path
+/// ([`collide_node`]), so the bits are the same. The ends were ~10 % of `bench lbm`'s f32
+/// samples as two scalar nodes per row (session 22) and ~10 % of its MLUPS as one chunk
+/// per row (session 23, measured by leaving them out); rows share a chunk since.
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) struct RowEnds<'a, R> {
     pub grid: &'a Grid,
-    /// The slot that population i of node (x, y, z) pulls, for `read(i, x)`.
+    /// The slot that population i of node (x, y, z) pulls, for `read(i, x, y)`.
     pub read: R,
     pub psi: &'a [f64],
     pub g: f64,
     pub accel: [f64; 3],
     pub rates: &'a Rates,
-    pub y: usize,
+    /// The first row and the number of rows, 1 ..= [`ENDS_ROWS`].
+    pub y0: usize,
+    pub rows: usize,
     pub z: usize,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+impl<R> RowEnds<'_, R> {
+    /// (x, y) of lane l's node; lanes past the rows repeat row y0's ends.
+    pub(crate) fn node(&self, l: usize) -> (usize, usize) {
+        let k = if l / 2 < self.rows { l / 2 } else { 0 };
+        ([0, self.grid.nx - 1][l % 2], self.y0 + k)
+    }
+
+    /// The lanes that hold a row's end (not a repeat).
+    pub(crate) fn lanes(&self) -> u8 {
+        ((1u32 << (2 * self.rows)) - 1) as u8
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
-impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
-    /// Collides both ends (lane 0: x = 0, lane 1: x = nx − 1). Returns population i of end
-    /// l as `f[i][l]`, and the ends' moments as lanes 0 and 1; the caller stores the ends
-    /// that are fluid.
+impl<R: Fn(usize, usize, usize) -> usize> RowEnds<'_, R> {
+    /// Collides the ends (lane l: node [`RowEnds::node`]). Returns population i of lane l
+    /// as `f[i][l]`, and the lanes' moments; the caller stores the ends that are fluid.
     ///
     /// # Safety
     /// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
@@ -265,32 +284,26 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
         &self,
         isa: Isa,
         src: Pops<'_, T>,
-    ) -> ([[T; 2]; Q_MAX], vector::ChunkMoments) {
+    ) -> ([[T; W]; Q_MAX], vector::ChunkMoments) {
+        debug_assert!((1..=ENDS_ROWS).contains(&self.rows));
         let g = self.grid;
-        let xs = [0, g.nx - 1];
-        // Lanes 2.. repeat lane 0: finite values, collided and not stored.
+        let nodes: [(usize, usize); W] = std::array::from_fn(|l| self.node(l));
         let mut f = [T::from_f64(0.0); Q_MAX * W];
         let mut psi = [0.0f64; (Q_MAX + 1) * W];
         for i in 0..L::Q {
             let e = L::E[i];
-            for (l, &x) in xs.iter().enumerate() {
+            for (l, &(x, y)) in nodes.iter().enumerate() {
                 // SAFETY: a slot these nodes pull, not written concurrently (the caller).
-                f[i * W + l] = unsafe { src.get((self.read)(i, x)) };
+                f[i * W + l] = unsafe { src.get((self.read)(i, x, y)) };
                 if SC {
-                    psi[i * W + l] = self.psi[g.neighbor(x, self.y, self.z, e)];
-                }
-            }
-            for l in 2..W {
-                f[i * W + l] = f[i * W];
-                if SC {
-                    psi[i * W + l] = psi[i * W];
+                    psi[i * W + l] = self.psi[g.neighbor(x, y, self.z, e)];
                 }
             }
         }
         let center = Q_MAX * W;
         if SC {
-            for l in 0..W {
-                psi[center + l] = self.psi[g.idx(xs[(l == 1) as usize], self.y, self.z)];
+            for (l, &(x, y)) in nodes.iter().enumerate() {
+                psi[center + l] = self.psi[g.idx(x, y, self.z)];
             }
         }
         let at: [usize; Q_MAX] = std::array::from_fn(|i| i * W);
@@ -306,10 +319,13 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
                     dst_of: |i| i * W,
                     accel: self.accel,
                     rates: self.rates,
-                    // Whole stores into the stack rows: f32 lanes are one 8-lane chunk;
-                    // f64 ones two 4-lane halves (AVX2), of which lanes 0 and 1 need
-                    // only the first.
-                    mask: if T::BYTES == 4 { FULL } else { 0x0f },
+                    // Whole stores into the stack rows; the f64 kernel (two 4-lane halves
+                    // on AVX2) skips the second half where only lanes 0..4 are rows'.
+                    mask: if T::BYTES == 8 && self.lanes() <= 0x0f {
+                        0x0f
+                    } else {
+                        FULL
+                    },
                     sc: SC.then_some(vector::ShanChenRows {
                         psi: &psi,
                         at: &at,
@@ -319,7 +335,10 @@ impl<R: Fn(usize, usize) -> usize> RowEnds<'_, R> {
                 },
             )
         };
-        (std::array::from_fn(|i| [out[i * W], out[i * W + 1]]), cm)
+        (
+            std::array::from_fn(|i| std::array::from_fn(|l| out[i * W + l])),
+            cm,
+        )
     }
 }
 
@@ -335,20 +354,31 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     assert!(grid.nx >= 3 && grid.ny >= 1 && grid.nz >= 1);
     let out = SyncPtr(dst.as_mut_ptr());
     let isa = vector::isa();
+    // The vector rows leave their ends to `vector_ends`, a few rows at a time.
+    let batch_ends = isa != Isa::Portable && grid.nx >= W + 2;
     (0..grid.nz).into_par_iter().for_each(|z| {
         let mut staged = 0u128;
+        let mut y0 = 0;
         for y in 0..grid.ny {
             if let Some(rs) = restaging {
                 if inp.row_flagged[grid.row(y, z)] {
                     let t = Instant::now();
                     // SAFETY: the row's own links; the slots they write are pulled by
-                    // the row's own nodes alone, next.
+                    // the row's own nodes alone (after, here or in `vector_ends`).
                     unsafe { restage_row::<L, T>(&grid, inp.src, rs, y, z) };
                     staged += t.elapsed().as_nanos();
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, isa, y, z) };
+            if batch_ends && (y + 1 - y0 == ENDS_ROWS || y + 1 == grid.ny) {
+                // SAFETY: as `row`, for rows y0 ..= y.
+                #[cfg(target_arch = "x86_64")]
+                unsafe {
+                    vector_ends::<L, T, FORCING, SC>(inp, out, moments, isa, y0, y + 1 - y0, z)
+                };
+                y0 = y + 1;
+            }
         }
         if let Some(rs) = restaging {
             rs.add_busy_ns(staged as u64);
@@ -531,51 +561,8 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             }
         }
     }
-    #[cfg(target_arch = "x86_64")]
+    // The vector path's ends: `vector_ends`, after the row.
     if isa != Isa::Portable {
-        let ids = [base, base + nx - 1];
-        let mut mask = 0b11u8;
-        if flagged {
-            for (l, &id) in ids.iter().enumerate() {
-                if inp.owner[id] != FLUID {
-                    mask &= !(1 << l);
-                }
-            }
-        }
-        if mask == 0 {
-            return;
-        }
-        let ends = RowEnds {
-            grid,
-            read: |i: usize, x: usize| {
-                let e = L::E[i];
-                i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])
-            },
-            psi: inp.psi,
-            g: inp.g,
-            accel: inp.accel,
-            rates: &inp.rates,
-            y,
-            z,
-        };
-        // SAFETY: the CPU has `isa`; the slots these two nodes pull (`Pops`).
-        let (f, cm) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, inp.src) };
-        for (l, &id) in ids.iter().enumerate() {
-            if mask & (1 << l) == 0 {
-                continue;
-            }
-            for (i, fi) in f.iter().enumerate().take(L::Q) {
-                // SAFETY: node `id` of this task's row.
-                unsafe { out.write(i * n + id, fi[l]) };
-            }
-            if let Some(m) = moments {
-                // SAFETY: as above.
-                unsafe {
-                    m.rho.write(id, cm.rho[l]);
-                    m.u.write(id, [cm.u[0][l], cm.u[1][l], cm.u[2][l]]);
-                }
-            }
-        }
         return;
     }
     if flagged {
@@ -584,6 +571,74 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     } else {
         unsafe { node::<L, T, FORCING, SC, false>(inp, out, moments, 0, y, z) };
         unsafe { node::<L, T, FORCING, SC, false>(inp, out, moments, nx - 1, y, z) };
+    }
+}
+
+/// The ends of rows y0 .. y0 + rows of plane z, collided as one vector chunk
+/// ([`RowEnds`]).
+///
+/// # Safety
+/// Writes only those rows' ends in `out` and the moments; the CPU has `isa`, which is not
+/// [`Isa::Portable`].
+#[cfg(target_arch = "x86_64")]
+// Not inlined into the plane's loop: inlined, it made the f64 rows' chunk loop ~15 %
+// slower on one thread (session 23, alternating runs).
+#[inline(never)]
+unsafe fn vector_ends<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
+    inp: &StepInput<'_, T>,
+    out: SyncPtr<T>,
+    moments: Option<&Moments<'_>>,
+    isa: Isa,
+    y0: usize,
+    rows: usize,
+    z: usize,
+) {
+    let grid = &inp.grid;
+    let n = grid.n();
+    let ends = RowEnds {
+        grid,
+        read: |i: usize, x: usize, y: usize| {
+            let e = L::E[i];
+            i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])
+        },
+        psi: inp.psi,
+        g: inp.g,
+        accel: inp.accel,
+        rates: &inp.rates,
+        y0,
+        rows,
+        z,
+    };
+    // Solid ends (in flagged rows) are left out of the stores.
+    let mut mask = ends.lanes();
+    for l in 0..2 * rows {
+        let (x, y) = ends.node(l);
+        if inp.row_flagged[grid.row(y, z)] && inp.owner[grid.idx(x, y, z)] != FLUID {
+            mask &= !(1 << l);
+        }
+    }
+    if mask == 0 {
+        return;
+    }
+    // SAFETY: the CPU has `isa`; the slots these nodes pull (`Pops`).
+    let (f, cm) = unsafe { ends.collide::<L, T, FORCING, SC>(isa, inp.src) };
+    for l in 0..2 * rows {
+        if mask & (1 << l) == 0 {
+            continue;
+        }
+        let (x, y) = ends.node(l);
+        let id = grid.idx(x, y, z);
+        for (i, fi) in f.iter().enumerate().take(L::Q) {
+            // SAFETY: node `id` of this task's rows.
+            unsafe { out.write(i * n + id, fi[l]) };
+        }
+        if let Some(m) = moments {
+            // SAFETY: as above.
+            unsafe {
+                m.rho.write(id, cm.rho[l]);
+                m.u.write(id, [cm.u[0][l], cm.u[1][l], cm.u[2][l]]);
+            }
+        }
     }
 }
 
