@@ -34,7 +34,7 @@ use crate::forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use crate::stream_collide::{chunks, collide_node, Pops, RowEnds, SyncPtr, ENDS_ROWS};
+use crate::stream_collide::{chunks, collide_node, ends_batch_closes, Pops, RowEnds, SyncPtr};
 
 const W: usize = vector::LANES;
 
@@ -297,7 +297,7 @@ impl Kernel<'_> {
                 // SAFETY: the nodes of row (y, z) read and write slots no other node
                 // touches in this step (module doc).
                 unsafe { self.row::<L, T, FORCING, SC>(view, out, isa, y, z) };
-                if isa != Isa::Portable && (y + 1 - y0 == ENDS_ROWS || y + 1 == g.ny) {
+                if isa != Isa::Portable && ends_batch_closes(y0, y, g.ny) {
                     // SAFETY: as `row`, for the ends of rows y0 ..= y.
                     #[cfg(target_arch = "x86_64")]
                     unsafe {

@@ -235,6 +235,21 @@ pub(crate) fn chunks(phase: usize, nx: usize) -> impl Iterator<Item = (usize, u8
 /// Rows whose ends [`RowEnds`] collides as one chunk: two end nodes per row.
 pub(crate) const ENDS_ROWS: usize = W / 2;
 
+/// Whether row y closes a batch of row ends that began at row y0 (full, or the plane's
+/// last row): the pull's and the AA pattern's plane loops.
+#[inline(always)]
+pub(crate) fn ends_batch_closes(y0: usize, y: usize, ny: usize) -> bool {
+    y + 1 - y0 == ENDS_ROWS || y + 1 == ny
+}
+
+/// The slot that population i of node (x, y, z) pulls in the pull scheme, with periodic
+/// wraps: the per-node path's and the row ends' source.
+#[inline(always)]
+fn pulled_slot<L: Lattice>(grid: &Grid, i: usize, x: usize, y: usize, z: usize) -> usize {
+    let e = L::E[i];
+    i * grid.n() + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])
+}
+
 /// The end nodes x = 0 and x = nx − 1 of up to [`ENDS_ROWS`] consecutive rows of a plane,
 /// whose neighbours wrap, as the lanes of one vector chunk (lane 2k: x = 0 of row y0 + k,
 /// lane 2k + 1: its x = nx − 1): the populations they pull (and, with Shan–Chen, the ψ of
@@ -371,7 +386,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
             unsafe { row::<L, T, FORCING, SC>(inp, out, moments, isa, y, z) };
-            if batch_ends && (y + 1 - y0 == ENDS_ROWS || y + 1 == grid.ny) {
+            if batch_ends && ends_batch_closes(y0, y, grid.ny) {
                 // SAFETY: as `row`, for rows y0 ..= y.
                 #[cfg(target_arch = "x86_64")]
                 unsafe {
@@ -597,10 +612,7 @@ unsafe fn vector_ends<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     let n = grid.n();
     let ends = RowEnds {
         grid,
-        read: |i: usize, x: usize, y: usize| {
-            let e = L::E[i];
-            i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]])
-        },
+        read: |i: usize, x: usize, y: usize| pulled_slot::<L>(grid, i, x, y, z),
         psi: inp.psi,
         g: inp.g,
         accel: inp.accel,
@@ -695,13 +707,8 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
     let n = grid.n();
     let mut f: Chunk<1> = [[0.0]; Q_MAX];
     for (i, fi) in f.iter_mut().enumerate().take(L::Q) {
-        let e = L::E[i];
         // SAFETY: a slot this node pulls (`Pops`).
-        fi[0] = unsafe {
-            inp.src
-                .get(i * n + grid.neighbor(x, y, z, [-e[0], -e[1], -e[2]]))
-        }
-        .to_f64();
+        fi[0] = unsafe { inp.src.get(pulled_slot::<L>(grid, i, x, y, z)) }.to_f64();
     }
     let (rho, u) = collide_node::<L, T, FORCING, SC>(
         &mut f,
