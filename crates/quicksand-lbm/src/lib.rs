@@ -12,6 +12,7 @@ pub mod aa;
 pub mod bench;
 pub mod binary;
 pub mod boundary;
+mod clock;
 pub mod collision;
 pub mod equilibrium;
 pub mod error;

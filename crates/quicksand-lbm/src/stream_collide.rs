@@ -20,13 +20,13 @@ use crate::boundary::bounce_back::{
 };
 
 use crate::boundary::FLUID;
+use crate::clock;
 use crate::collision::node::{collide, Chunk};
 use crate::collision::vector::{self, ChunkIo, Isa};
 use crate::collision::Rates;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
-use std::time::Instant;
 
 /// Nodes per chunk of the fast path: one AVX-512 vector of f64, or two AVX2 ones.
 const W: usize = vector::LANES;
@@ -372,16 +372,16 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     // The vector rows leave their ends to `vector_ends`, a few rows at a time.
     let batch_ends = isa != Isa::Portable && grid.nx >= W + 2;
     (0..grid.nz).into_par_iter().for_each(|z| {
-        let mut staged = 0u128;
+        let mut staged = 0u64;
         let mut y0 = 0;
         for y in 0..grid.ny {
             if let Some(rs) = restaging {
                 if inp.row_flagged[grid.row(y, z)] {
-                    let t = Instant::now();
+                    let t = clock::ticks();
                     // SAFETY: the row's own links; the slots they write are pulled by
                     // the row's own nodes alone (after, here or in `vector_ends`).
                     unsafe { restage_row::<L, T>(&grid, inp.src, rs, y, z) };
-                    staged += t.elapsed().as_nanos();
+                    staged += clock::ticks() - t;
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
@@ -396,7 +396,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             }
         }
         if let Some(rs) = restaging {
-            rs.add_busy_ns(staged as u64);
+            rs.add_busy(staged);
         }
     });
 }
@@ -790,14 +790,14 @@ pub(crate) fn psi_pass<
             || hook.scratch(),
             |scratch, (z, plane)| {
                 let mut out = hook.plane();
-                let mut staged = 0u128;
+                let mut staged = 0u64;
                 let mut psi_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
                 // SAFETY: plane z is this task's.
                 let reuse = unsafe { staging.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
-                        let t = Instant::now();
+                        let t = clock::ticks();
                         // SAFETY: the row's own links (see `step`).
                         unsafe {
                             stage_or_reuse_row::<L, T, H>(
@@ -805,7 +805,7 @@ pub(crate) fn psi_pass<
                                 y, z,
                             )
                         };
-                        staged += t.elapsed().as_nanos();
+                        staged += clock::ticks() - t;
                     }
                     let src_row = source_rows::<L>(&grid, y, z);
                     let row = grid.idx(0, y, z);
@@ -859,16 +859,16 @@ pub(crate) fn psi_pass<
                         }
                     }
                     if wall_psi_constant && inp.row_flagged[grid.row(y, z)] {
-                        let t = Instant::now();
+                        let t = clock::ticks();
                         let row = PsiRow {
                             psi: &plane[grid.nx * y..grid.nx * (y + 1)],
                             psi_wall,
                         };
                         hook.row_psi(scratch, &mut out, &row);
-                        staged += t.elapsed().as_nanos();
+                        staged += clock::ticks() - t;
                     }
                 }
-                staging.add_busy_ns(staged as u64);
+                staging.add_busy(staged);
                 hook.end_plane(scratch, &mut out);
                 out
             },

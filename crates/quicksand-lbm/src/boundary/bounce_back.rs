@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use super::moving_wall::ladd_term;
 use super::{BodyMotion, FLUID};
+use crate::clock;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
 use crate::prefetch::prefetch_lines;
@@ -18,7 +19,6 @@ use crate::real::Real;
 use crate::stream_collide::{Pops, SyncPtr};
 
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Instant;
 
 /// Start of the source row of each direction for row (y, z): `src_row[i]` is the SoA index
 /// of population i at node (0, y − e_iy, z − e_iz).
@@ -51,8 +51,8 @@ pub(crate) struct Staging<'a> {
     planes: usize,
     /// Whether the populations staged are the gas component's ([`LinkAt::gas`]).
     gas: bool,
-    /// Thread-summed time of the staged rows, ns.
-    busy_ns: AtomicU64,
+    /// Thread-summed time of the staged rows, [`clock`] ticks.
+    busy: AtomicU64,
     /// Planes staged from their record ([`reuse_row`]).
     reused: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
@@ -173,7 +173,7 @@ impl<'a> Staging<'a> {
             record: SyncPtr(record.as_mut_ptr()),
             planes: record.len(),
             gas: false,
-            busy_ns: AtomicU64::new(0),
+            busy: AtomicU64::new(0),
             reused: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
@@ -208,21 +208,22 @@ impl<'a> Staging<'a> {
         false
     }
 
-    /// Adds the time since `t` to the staging's busy time (once per plane).
+    /// Adds the time since `t` ([`clock::ticks`]) to the staging's busy time (once per
+    /// plane).
     #[inline]
-    pub(crate) fn add_busy(&self, t: Instant) {
-        self.add_busy_ns(t.elapsed().as_nanos() as u64);
+    pub(crate) fn add_busy_since(&self, t: u64) {
+        self.add_busy(clock::ticks() - t);
     }
 
-    /// Adds `ns` to the staging's busy time.
+    /// Adds `ticks` ([`clock`]) to the staging's busy time.
     #[inline]
-    pub(crate) fn add_busy_ns(&self, ns: u64) {
-        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    pub(crate) fn add_busy(&self, ticks: u64) {
+        self.busy.fetch_add(ticks, Ordering::Relaxed);
     }
 
     /// Thread-summed time spent staging, s.
     pub(crate) fn busy_s(&self) -> f64 {
-        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+        clock::seconds(self.busy.load(Ordering::Relaxed))
     }
 
     /// Planes staged from their record so far.
@@ -239,7 +240,8 @@ impl<'a> Staging<'a> {
 pub(crate) struct Restaging<'a> {
     bodies: &'a [BodyMotion],
     planes: &'a [LinkPlane],
-    busy_ns: AtomicU64,
+    /// Thread-summed time of the restaged rows, [`clock`] ticks.
+    busy: AtomicU64,
 }
 
 impl<'a> Restaging<'a> {
@@ -247,19 +249,19 @@ impl<'a> Restaging<'a> {
         Self {
             bodies,
             planes,
-            busy_ns: AtomicU64::new(0),
+            busy: AtomicU64::new(0),
         }
     }
 
-    /// Adds `ns` to the restaging's busy time.
+    /// Adds `ticks` ([`clock`]) to the restaging's busy time.
     #[inline]
-    pub(crate) fn add_busy_ns(&self, ns: u64) {
-        self.busy_ns.fetch_add(ns, Ordering::Relaxed);
+    pub(crate) fn add_busy(&self, ticks: u64) {
+        self.busy.fetch_add(ticks, Ordering::Relaxed);
     }
 
     /// Thread-summed time spent restaging, s.
     pub(crate) fn busy_s(&self) -> f64 {
-        self.busy_ns.load(Ordering::Relaxed) as f64 * 1e-9
+        clock::seconds(self.busy.load(Ordering::Relaxed))
     }
 }
 
@@ -447,7 +449,7 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
             || hook.scratch(),
             |scratch, z| {
                 let mut plane = hook.plane();
-                let t = Instant::now();
+                let t = clock::ticks();
                 // SAFETY: plane z is this task's.
                 let reuse = unsafe { st.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
@@ -460,7 +462,7 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
                         };
                     }
                 }
-                st.add_busy(t);
+                st.add_busy_since(t);
                 hook.end_plane(scratch, &mut plane);
                 plane
             },

@@ -229,11 +229,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 let flagged = row_flagged[grid.row(y, z)];
                 if restage && flagged {
                     for (s, r) in rs.iter().enumerate() {
-                        let t = std::time::Instant::now();
+                        let t = crate::clock::ticks();
                         // SAFETY: the row's own links; the slots they write are pulled by
                         // the row's own nodes alone, next.
                         unsafe { restage_row::<L, T>(&grid, src[s], r, y, z) };
-                        r.add_busy_ns(t.elapsed().as_nanos() as u64);
+                        r.add_busy(crate::clock::ticks() - t);
                     }
                 }
                 let rows = source_rows::<L>(&grid, y, z);
