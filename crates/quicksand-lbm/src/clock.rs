@@ -1,10 +1,10 @@
 //! A cheap tick counter for the staging's per-row timing (the coupled step's split,
-//! `bounce_back` against `lbm`): every row near a solid is timed in the ψ pass and in the
-//! step, three times per row in all, about 74 000 clock reads per step of `bench coupled`.
-//! `Instant::now` costs ~36 ns a read on the session-24 machine (a KVM guest, clock
-//! source tsc, through the vDSO; 73 ns for a `now` + `elapsed` pair, 10⁷ pairs) against
-//! ~12 ns for `rdtsc` (25 ns a pair) — ~1.8 ms of a ~93 ms one-thread step in clock
-//! reads, ~0.6 ms with it.
+//! `bounce_back` against `lbm`): every row near a solid is timed in the ψ pass (twice)
+//! and in the step (once), six clock reads per row, about 74 000 per step of `bench
+//! coupled`. `Instant::now` costs ~36 ns a read on the session-24 machine (a KVM guest,
+//! clock source tsc, through the vDSO; 73 ns for a `now` + `elapsed` pair, 10⁷ pairs)
+//! against ~12 ns for `rdtsc` (25 ns a pair): ~2.7 ms of a ~93 ms one-thread step in
+//! clock reads, ~0.9 ms with it.
 //!
 //! On x86-64 with an invariant TSC (CPUID 0x8000_0007, EDX bit 8: constant rate, not
 //! stopped in sleep states) the ticks are the TSC's, converted to seconds with the rate
@@ -66,6 +66,12 @@ pub(crate) fn ticks() -> u64 {
     } else {
         e.at.elapsed().as_nanos() as u64
     }
+}
+
+/// The ticks since the read `t` (0 if a task moved to a core whose TSC is behind).
+#[inline(always)]
+pub(crate) fn since(t: u64) -> u64 {
+    ticks().saturating_sub(t)
 }
 
 /// A duration of `ticks` in seconds.

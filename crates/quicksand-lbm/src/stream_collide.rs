@@ -381,7 +381,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                     // SAFETY: the row's own links; the slots they write are pulled by
                     // the row's own nodes alone (after, here or in `vector_ends`).
                     unsafe { restage_row::<L, T>(&grid, inp.src, rs, y, z) };
-                    staged += clock::ticks() - t;
+                    staged += clock::since(t);
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
@@ -805,7 +805,7 @@ pub(crate) fn psi_pass<
                                 y, z,
                             )
                         };
-                        staged += clock::ticks() - t;
+                        staged += clock::since(t);
                     }
                     let src_row = source_rows::<L>(&grid, y, z);
                     let row = grid.idx(0, y, z);
@@ -865,7 +865,7 @@ pub(crate) fn psi_pass<
                             psi_wall,
                         };
                         hook.row_psi(scratch, &mut out, &row);
-                        staged += clock::ticks() - t;
+                        staged += clock::since(t);
                     }
                 }
                 staging.add_busy(staged);

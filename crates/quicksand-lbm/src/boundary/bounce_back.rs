@@ -212,7 +212,7 @@ impl<'a> Staging<'a> {
     /// plane).
     #[inline]
     pub(crate) fn add_busy_since(&self, t: u64) {
-        self.add_busy(clock::ticks() - t);
+        self.add_busy(clock::since(t));
     }
 
     /// Adds `ticks` ([`clock`]) to the staging's busy time.

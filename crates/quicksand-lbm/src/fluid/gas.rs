@@ -233,7 +233,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                         // SAFETY: the row's own links; the slots they write are pulled by
                         // the row's own nodes alone, next.
                         unsafe { restage_row::<L, T>(&grid, src[s], r, y, z) };
-                        r.add_busy(crate::clock::ticks() - t);
+                        r.add_busy(crate::clock::since(t));
                     }
                 }
                 let rows = source_rows::<L>(&grid, y, z);
