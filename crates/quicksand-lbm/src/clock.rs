@@ -92,20 +92,22 @@ mod tests {
     use super::{seconds, ticks};
     use std::time::{Duration, Instant};
 
-    /// A 20 ms sleep measured in ticks agrees with `Instant` to 1 %: the rate is
-    /// measured over at least those 20 ms against the same `Instant`, so only the two
-    /// clocks' reads around the sleep (µs) separate them.
+    /// A 200 ms sleep measured in ticks agrees with `Instant`: the ticks' span holds the
+    /// `Instant` span (read inside it), and the TSC's rate is measured over at least the
+    /// sleep, so a wrong rate or unit (ticks taken for ns: off by the TSC's rate in GHz)
+    /// fails. The margins allow the test to be descheduled between paired reads (tests
+    /// run beside others on two cores): 2 % of the rate (a 4 ms preemption inside
+    /// `seconds` over the 200 ms span) and 50 ms between the reads.
     #[test]
     fn ticks_measure_what_instant_measures() {
-        let _ = ticks();
-        let t = Instant::now();
         let k = ticks();
-        std::thread::sleep(Duration::from_millis(20));
-        let dk = ticks() - k;
+        let t = Instant::now();
+        std::thread::sleep(Duration::from_millis(200));
         let dt = t.elapsed().as_secs_f64();
+        let dk = ticks() - k;
         let s = seconds(dk);
         assert!(
-            (s - dt).abs() < 0.01 * dt,
+            s >= 0.98 * dt && s <= 1.02 * dt + 0.05,
             "ticks gave {s} s, Instant {dt} s"
         );
     }
