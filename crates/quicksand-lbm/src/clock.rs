@@ -12,6 +12,7 @@
 //! the process has run, the better the rate: a 1 ms span gives it to ~10⁻⁶ of the
 //! `Instant` resolution's share); elsewhere they are nanoseconds of `Instant`.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::LazyLock;
 use std::time::Instant;
 
@@ -85,6 +86,23 @@ pub(crate) fn seconds(ticks: u64) -> f64 {
         return 0.0;
     }
     ticks as f64 * e.at.elapsed().as_secs_f64() / span as f64
+}
+
+/// A thread-summed busy time in ticks, added to by the tasks of a pass.
+#[derive(Debug, Default)]
+pub(crate) struct Busy(AtomicU64);
+
+impl Busy {
+    /// Adds `ticks`.
+    #[inline]
+    pub(crate) fn add(&self, ticks: u64) {
+        self.0.fetch_add(ticks, Ordering::Relaxed);
+    }
+
+    /// The time so far, s.
+    pub(crate) fn seconds(&self) -> f64 {
+        seconds(self.0.load(Ordering::Relaxed))
+    }
 }
 
 #[cfg(test)]

@@ -51,8 +51,8 @@ pub(crate) struct Staging<'a> {
     planes: usize,
     /// Whether the populations staged are the gas component's ([`LinkAt::gas`]).
     gas: bool,
-    /// Thread-summed time of the staged rows, [`clock`] ticks.
-    busy: AtomicU64,
+    /// Thread-summed time of the staged rows.
+    busy: clock::Busy,
     /// Planes staged from their record ([`reuse_row`]).
     reused: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
@@ -173,7 +173,7 @@ impl<'a> Staging<'a> {
             record: SyncPtr(record.as_mut_ptr()),
             planes: record.len(),
             gas: false,
-            busy: AtomicU64::new(0),
+            busy: clock::Busy::default(),
             reused: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
@@ -218,12 +218,12 @@ impl<'a> Staging<'a> {
     /// Adds `ticks` ([`clock`]) to the staging's busy time.
     #[inline]
     pub(crate) fn add_busy(&self, ticks: u64) {
-        self.busy.fetch_add(ticks, Ordering::Relaxed);
+        self.busy.add(ticks);
     }
 
     /// Thread-summed time spent staging, s.
     pub(crate) fn busy_s(&self) -> f64 {
-        clock::seconds(self.busy.load(Ordering::Relaxed))
+        self.busy.seconds()
     }
 
     /// Planes staged from their record so far.
@@ -240,8 +240,8 @@ impl<'a> Staging<'a> {
 pub(crate) struct Restaging<'a> {
     bodies: &'a [BodyMotion],
     planes: &'a [LinkPlane],
-    /// Thread-summed time of the restaged rows, [`clock`] ticks.
-    busy: AtomicU64,
+    /// Thread-summed time of the restaged rows.
+    busy: clock::Busy,
 }
 
 impl<'a> Restaging<'a> {
@@ -249,19 +249,19 @@ impl<'a> Restaging<'a> {
         Self {
             bodies,
             planes,
-            busy: AtomicU64::new(0),
+            busy: clock::Busy::default(),
         }
     }
 
     /// Adds `ticks` ([`clock`]) to the restaging's busy time.
     #[inline]
     pub(crate) fn add_busy(&self, ticks: u64) {
-        self.busy.fetch_add(ticks, Ordering::Relaxed);
+        self.busy.add(ticks);
     }
 
     /// Thread-summed time spent restaging, s.
     pub(crate) fn busy_s(&self) -> f64 {
-        clock::seconds(self.busy.load(Ordering::Relaxed))
+        self.busy.seconds()
     }
 }
 
