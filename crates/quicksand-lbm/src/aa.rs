@@ -199,8 +199,8 @@ impl<L: Lattice, T: Real> AaFluid<L, T> {
         let sc = self.params.shan_chen;
         if let Some(s) = sc {
             let pot = s.potential;
-            psi_pass::<L, T>(&self.grid, &self.f, pattern, &mut self.psi, |r| {
-                pot.psi_lanes(r, s.g)
+            psi_pass::<L, T>(&self.grid, &self.f, pattern, &mut self.psi, |r, out| {
+                pot.psi_row(r, out, s.g)
             });
         }
         let accel = self.params.accel;
@@ -233,13 +233,14 @@ impl<L: Lattice, T: Real> AaFluid<L, T> {
 }
 
 /// ψ(ρ) at every node from the densities the step is about to read, summed over the
-/// directions in the pull ψ pass's order (so the same bits); ψ across lanes.
+/// directions in the pull ψ pass's order (so the same bits); ψ a row at a time
+/// ([`crate::multiphase::eos::Potential::psi_row`]).
 fn psi_pass<L: Lattice, T: Real>(
     g: &Grid,
     f: &[T],
     pattern: Pattern,
     psi: &mut [f64],
-    psi_lanes: impl Fn(&[f64; W]) -> [f64; W] + Sync,
+    psi_row_of: impl Fn(&[f64], &mut [f64]) + Sync,
 ) {
     let nxy = g.nx * g.ny;
     psi.par_chunks_mut(nxy).enumerate().for_each(|(z, plane)| {
@@ -256,16 +257,7 @@ fn psi_pass<L: Lattice, T: Real>(
                 }
                 rho[last] += f[pattern.read::<L>(g, i, last, y, z)].to_f64();
             }
-            let row = &mut plane[g.nx * y..g.nx * (y + 1)];
-            let mut x0 = 0;
-            while x0 < g.nx {
-                let mut r = [0.0f64; W];
-                r.copy_from_slice(&rho[x0..x0 + W]);
-                let p = psi_lanes(&r);
-                let m = W.min(g.nx - x0);
-                row[x0..x0 + m].copy_from_slice(&p[..m]);
-                x0 += W;
-            }
+            psi_row_of(&rho[..g.nx], &mut plane[g.nx * y..g.nx * (y + 1)]);
         }
     });
 }

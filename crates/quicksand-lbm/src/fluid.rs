@@ -645,9 +645,9 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 accel,
             };
             let psi_of = |r| pot.psi(r, g);
-            let psi_lanes = |r: &[f64; _]| pot.psi_lanes(r, g);
+            let psi_row_of = |r: &[f64], out: &mut [f64]| pot.psi_row(r, out, g);
             let planes = stream_collide::psi_pass::<L, T, _, _, H>(
-                &inp, psi, psi_of, psi_lanes, psi_wall, staging, hook, constant,
+                &inp, psi, psi_of, psi_row_of, psi_wall, staging, hook, constant,
             );
             if !constant {
                 stream_collide::psi_virtual_walls::<L>(&grid, flags, psi, psi_wall, false);

@@ -769,13 +769,13 @@ pub(crate) fn psi_pass<
     L: Lattice,
     T: Real,
     P: Fn(f64) -> f64 + Sync,
-    PL: Fn(&[f64; W]) -> [f64; W] + Sync,
+    PR: Fn(&[f64], &mut [f64]) + Sync,
     H: LinkHook<L, T>,
 >(
     inp: &StepInput<'_, T>,
     psi: &mut [f64],
     psi_of: P,
-    psi_lanes: PL,
+    psi_row_of: PR,
     psi_wall: f64,
     staging: &Staging<'_>,
     hook: &H,
@@ -791,7 +791,7 @@ pub(crate) fn psi_pass<
             |scratch, (z, plane)| {
                 let mut out = hook.plane();
                 let mut staged = 0u64;
-                let mut psi_row = vec![0.0f64; grid.nx];
+                let mut rho_row = vec![0.0f64; grid.nx];
                 let chunked = grid.nx >= W + 2;
                 // SAFETY: plane z is this task's.
                 let reuse = unsafe { staging.begin_plane(z, grid.ny) };
@@ -809,10 +809,11 @@ pub(crate) fn psi_pass<
                     }
                     let src_row = source_rows::<L>(&grid, y, z);
                     let row = grid.idx(0, y, z);
-                    // Densities and ψ of the row's interior by chunks of W (contiguous loads, the
-                    // same additions in the same order as one node at a time; ψ across the
-                    // lanes), the ends one by one below; bounce-back links pull the values
-                    // staged in the solid slots. Solid nodes' values are replaced below.
+                    // Densities of the row's interior by chunks of W (contiguous loads, the
+                    // same additions in the same order as one node at a time), then their ψ
+                    // a row at a time (`psi_row_of`: the same bits node for node), the ends
+                    // one by one below; bounce-back links pull the values staged in the
+                    // solid slots. Solid nodes' values are replaced below.
                     if chunked {
                         let mut next = 1;
                         while next < grid.nx - 1 {
@@ -824,7 +825,7 @@ pub(crate) fn psi_pass<
                             }
                             // SAFETY: the slots this row pulls (`Pops`); `isa` detected.
                             let acc = unsafe { chunk_density::<L, T>(isa, inp.src, &at) };
-                            psi_row[x0..x0 + W].copy_from_slice(&psi_lanes(&acc));
+                            rho_row[x0..x0 + W].copy_from_slice(&acc);
                         }
                     }
                     let psi_out = &mut plane[grid.nx * y..grid.nx * (y + 1)];
@@ -842,7 +843,7 @@ pub(crate) fn psi_pass<
                     };
                     if chunked {
                         let inner = 1..grid.nx - 1;
-                        psi_out[inner.clone()].copy_from_slice(&psi_row[inner]);
+                        psi_row_of(&rho_row[inner.clone()], &mut psi_out[inner]);
                         psi_out[0] = node_psi(0);
                         psi_out[grid.nx - 1] = node_psi(grid.nx - 1);
                     } else {

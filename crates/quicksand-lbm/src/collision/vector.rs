@@ -125,6 +125,47 @@ pub(crate) trait Vector: Arith {
     unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8);
     /// Writes the lanes to `out[..LANES]`.
     fn spill(self, out: &mut [f64]);
+    /// Leaves the values as they are, but through one empty `asm!` that takes and gives
+    /// back all of them at once: whatever uses one of them comes after all were formed.
+    /// Independent dependency chains then stay interleaved step by step in the code —
+    /// LLVM's scheduler otherwise lays them one after the other, and a long chain fills
+    /// the FP scheduler of Zen 3 before the next one's operations can issue. No
+    /// instruction is emitted. Slices of 2 or 4 registers; others are left alone.
+    fn pin(v: &mut [Self]);
+}
+
+/// [`Vector::pin`] for one register class.
+#[cfg(target_arch = "x86_64")]
+macro_rules! pin_regs {
+    ($v:expr, $class:ident) => {
+        match $v {
+            [a, b] => {
+                // SAFETY: an empty template: no instruction, no memory, no flags.
+                unsafe {
+                    std::arch::asm!(
+                        "/* {0} {1} */",
+                        inout($class) * a,
+                        inout($class) * b,
+                        options(pure, nomem, nostack, preserves_flags)
+                    )
+                }
+            }
+            [a, b, c, d] => {
+                // SAFETY: as above.
+                unsafe {
+                    std::arch::asm!(
+                        "/* {0} {1} {2} {3} */",
+                        inout($class) * a,
+                        inout($class) * b,
+                        inout($class) * c,
+                        inout($class) * d,
+                        options(pure, nomem, nostack, preserves_flags)
+                    )
+                }
+            }
+            _ => {}
+        }
+    };
 }
 
 /// The one-instruction methods of [`Arith`] and [`Vector`] for a register type, from its
@@ -227,6 +268,10 @@ impl Vector for __m512d {
         // SAFETY: __m512d and [f64; 8] have the same size; any bits are valid f64s.
         out[..8].copy_from_slice(&unsafe { std::mem::transmute::<__m512d, [f64; 8]>(self) });
     }
+    #[inline(always)]
+    fn pin(_: &mut [Self]) {
+        // Not measured on an AVX-512 machine since it was written: left as it was.
+    }
 }
 
 /// AVX2: full chunks store whole vectors; partial ones (row ends, lanes next to grains)
@@ -300,6 +345,10 @@ impl Vector for __m256d {
     fn spill(self, out: &mut [f64]) {
         // SAFETY: __m256d and [f64; 4] have the same size; any bits are valid f64s.
         out[..4].copy_from_slice(&unsafe { std::mem::transmute::<__m256d, [f64; 4]>(self) });
+    }
+    #[inline(always)]
+    fn pin(v: &mut [Self]) {
+        pin_regs!(v, ymm_reg);
     }
 }
 

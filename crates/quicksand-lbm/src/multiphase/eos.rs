@@ -418,21 +418,21 @@ impl Potential {
         }
     }
 
-    /// [`Potential::psi`] of `N` densities at once (the exponential form across vector
-    /// lanes: [`super::expm1`]).
+    /// [`Potential::psi`] of every density of `rho` into `out` (of the same length): the
+    /// same bits node for node, the exponential form a block of densities at a time
+    /// ([`super::expm1::psi_exponential_row`]).
     #[inline]
-    pub fn psi_lanes<const N: usize>(&self, rho: &[f64; N], g: f64) -> [f64; N] {
+    pub fn psi_row(&self, rho: &[f64], out: &mut [f64], g: f64) {
+        assert_eq!(rho.len(), out.len());
         match *self {
             Self::Exponential { psi0, rho0 } => {
-                if let Ok(r8) = <&[f64; 8]>::try_from(&rho[..]) {
-                    // The ψ pass's chunks: in vector registers.
-                    let mut out = [0.0; N];
-                    out.copy_from_slice(&super::expm1::psi_exponential_8(r8, psi0, rho0));
-                    return out;
-                }
-                super::expm1::psi_exponential_lanes(rho, psi0, rho0)
+                super::expm1::psi_exponential_row(rho, out, psi0, rho0)
             }
-            _ => rho.map(|r| self.psi(r, g)),
+            _ => {
+                for (o, &r) in out.iter_mut().zip(rho) {
+                    *o = self.psi(r, g);
+                }
+            }
         }
     }
 

@@ -122,11 +122,10 @@ pub(crate) fn psi_exponential_lanes<const N: usize>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl")]
 unsafe fn psi8_avx512(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
-    use crate::collision::vector::Vector;
     use std::arch::x86_64::__m512d;
     let mut out = [0.0; 8];
-    // SAFETY: by the caller; `rho` holds 8 values.
-    unsafe { psi_v::<__m512d>(__m512d::load(rho.as_ptr()), psi0, rho0) }.spill(&mut out);
+    // SAFETY: AVX-512F (this function's feature); 8 values each.
+    unsafe { psi_block::<__m512d, 1>(rho, &mut out, psi0, rho0) };
     out
 }
 
@@ -137,41 +136,146 @@ unsafe fn psi8_avx512(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn psi8_avx2(rho: &[f64; 8], psi0: f64, rho0: f64) -> [f64; 8] {
-    use crate::collision::vector::Vector;
     use std::arch::x86_64::__m256d;
     let mut out = [0.0; 8];
-    for h in (0..8).step_by(__m256d::LANES) {
-        // SAFETY: by the caller; `rho[h..]` holds 4 values.
-        unsafe { psi_v::<__m256d>(__m256d::load(rho[h..].as_ptr()), psi0, rho0) }
-            .spill(&mut out[h..]);
-    }
+    // SAFETY: AVX2 (this function's feature); 8 values each.
+    unsafe { psi_block::<__m256d, 2>(rho, &mut out, psi0, rho0) };
     out
 }
 
-/// −ψ0 expm1(−ρ/ρ0) over the lanes of `V`: [`exp_m1_lanes`]'s operations in its order.
+/// ψ(ρ) = −ψ0 expm1(−ρ/ρ0) of every density of `rho` into `out` (of the same length):
+/// [`psi_exponential_8`]'s bits, node for node, but blocks of [`ROW_BLOCK`] densities at
+/// a time in vector registers: four independent AVX2 vectors whose series are held in
+/// step ([`crate::collision::vector::Vector::pin`]; on AVX-512, two vectors, not pinned
+/// and not measured). The series is a chain of 24 dependent operations; eight densities
+/// per call, one vector's chain laid after the other's, left the ψ pass waiting on it
+/// (Zen 3: ~12 cycles a node, 6.8 % of a one-thread `bench coupled` profile; 2.7 % with
+/// the four chains in step). A length that is not a multiple of the block takes a last
+/// block overlapping the one before (the same values again); rows shorter than a block go
+/// 8 at a time, then node by node.
+pub(crate) fn psi_exponential_row(rho: &[f64], out: &mut [f64], psi0: f64, rho0: f64) {
+    assert_eq!(rho.len(), out.len());
+    let n = rho.len();
+    #[cfg(target_arch = "x86_64")]
+    {
+        use crate::collision::vector::{isa, Isa};
+        let block: Option<RowBlock> = match isa() {
+            Isa::Avx512 => Some(psi_row_block_avx512),
+            Isa::Avx2 => Some(psi_row_block_avx2),
+            Isa::Portable => None,
+        };
+        if let Some(block) = block.filter(|_| n >= ROW_BLOCK) {
+            let mut at = 0;
+            while at < n {
+                let a = at.min(n - ROW_BLOCK);
+                // SAFETY: the CPU has the instruction set (detected); a..a + ROW_BLOCK is in
+                // bounds of both (n ≥ ROW_BLOCK).
+                unsafe { block(&rho[a..], &mut out[a..], psi0, rho0) };
+                at = a + ROW_BLOCK;
+            }
+            return;
+        }
+    }
+    let mut chunks = rho.chunks_exact(8).zip(out.chunks_exact_mut(8));
+    for (r, o) in &mut chunks {
+        let r: &[f64; 8] = r.try_into().expect("chunks of 8");
+        o.copy_from_slice(&psi_exponential_8(r, psi0, rho0));
+    }
+    let done = n - n % 8;
+    for (r, o) in rho[done..].iter().zip(&mut out[done..]) {
+        *o = psi_exponential_lanes(&[*r], psi0, rho0)[0];
+    }
+}
+
+/// One block of [`psi_exponential_row`] (`rho`, `out`, ψ0, ρ0) for one instruction set.
+#[cfg(target_arch = "x86_64")]
+type RowBlock = unsafe fn(&[f64], &mut [f64], f64, f64);
+
+/// Densities per block of [`psi_exponential_row`].
+const ROW_BLOCK: usize = 16;
+
+/// [`psi_exponential_row`]'s block in AVX-512 registers.
+///
+/// # Safety
+/// AVX-512F and VL; `rho` and `out` hold at least [`ROW_BLOCK`] values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn psi_row_block_avx512(rho: &[f64], out: &mut [f64], psi0: f64, rho0: f64) {
+    // SAFETY: by the caller.
+    unsafe { psi_block::<std::arch::x86_64::__m512d, 2>(rho, out, psi0, rho0) }
+}
+
+/// [`psi_exponential_row`]'s block in AVX2 registers.
+///
+/// # Safety
+/// AVX2; `rho` and `out` hold at least [`ROW_BLOCK`] values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn psi_row_block_avx2(rho: &[f64], out: &mut [f64], psi0: f64, rho0: f64) {
+    // SAFETY: by the caller.
+    unsafe { psi_block::<std::arch::x86_64::__m256d, 4>(rho, out, psi0, rho0) }
+}
+
+/// ψ of the first K · `V::LANES` densities of `rho` into `out`: [`psi_v`] on K vectors,
+/// stage by stage across them (K independent chains).
+///
+/// # Safety
+/// The CPU has `V`'s instruction set; `rho` and `out` hold at least K · `V::LANES` values.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn psi_block<V: crate::collision::vector::Vector, const K: usize>(
+    rho: &[f64],
+    out: &mut [f64],
+    psi0: f64,
+    rho0: f64,
+) {
+    debug_assert!(rho.len() >= K * V::LANES && out.len() >= K * V::LANES);
+    // SAFETY: by the caller (the instruction set, K · LANES values in bounds).
+    unsafe {
+        let r: [V; K] = std::array::from_fn(|j| V::load(rho.as_ptr().add(j * V::LANES)));
+        let y = psi_v::<V, K>(r, psi0, rho0);
+        for (j, v) in y.into_iter().enumerate() {
+            v.spill(&mut out[j * V::LANES..]);
+        }
+    }
+}
+
+/// −ψ0 expm1(−ρ/ρ0) over the lanes of K vectors `V`: [`exp_m1_lanes`]'s operations in its
+/// order, each stage on the K vectors in turn.
 ///
 /// # Safety
 /// The CPU has `V`'s instruction set.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn psi_v<V: crate::collision::vector::Vector>(rho: V, psi0: f64, rho0: f64) -> V {
+unsafe fn psi_v<V: crate::collision::vector::Vector, const K: usize>(
+    rho: [V; K],
+    psi0: f64,
+    rho0: f64,
+) -> [V; K] {
     let k = |x: f64| unsafe { V::splat(x) };
     // SAFETY: by the caller (every operation).
     unsafe {
-        let x = rho.neg().div(k(rho0));
-        let xc = x.max(k(-40.0)).min(k(709.0));
-        let kk = xc.mul(k(LOG2_E)).add(k(ROUND)).sub(k(ROUND));
-        let r = xc.sub(kk.mul(k(LN2_HI))).sub(kk.mul(k(LN2_LO)));
-        let mut p = k(INV_FACT[11]);
+        let x = rho.map(|r| r.neg().div(k(rho0)));
+        let xc = x.map(|x| x.max(k(-40.0)).min(k(709.0)));
+        let kk = xc.map(|xc| xc.mul(k(LOG2_E)).add(k(ROUND)).sub(k(ROUND)));
+        let r: [V; K] =
+            std::array::from_fn(|j| xc[j].sub(kk[j].mul(k(LN2_HI))).sub(kk[j].mul(k(LN2_LO))));
+        let mut p = [k(INV_FACT[11]); K];
         for c in INV_FACT[..11].iter().rev() {
-            p = p.mul(r).add(k(*c));
+            for j in 0..K {
+                p[j] = p[j].mul(r[j]).add(k(*c));
+            }
+            // The K chains step by step (see `Vector::pin`).
+            V::pin(&mut p);
         }
-        let em1_r = r.add(r.mul(r).mul(p));
-        let two_k = kk.add(k(1023.0 + ROUND)).exponent_from_bits(k(ROUND));
-        let y = two_k.mul(em1_r).add(two_k.sub(k(1.0)));
-        let y = x.select_lt(k(-40.0), k(-1.0), y);
-        let y = x.select_gt(k(709.0), k(f64::INFINITY), y);
-        x.select_nan(x, y).mul(k(-psi0))
+        std::array::from_fn(|j| {
+            let em1_r = r[j].add(r[j].mul(r[j]).mul(p[j]));
+            let two_k = kk[j].add(k(1023.0 + ROUND)).exponent_from_bits(k(ROUND));
+            let y = two_k.mul(em1_r).add(two_k.sub(k(1.0)));
+            let y = x[j].select_lt(k(-40.0), k(-1.0), y);
+            let y = x[j].select_gt(k(709.0), k(f64::INFINITY), y);
+            x[j].select_nan(x[j], y).mul(k(-psi0))
+        })
     }
 }
 
@@ -204,6 +308,37 @@ mod tests {
                 assert_eq!(a[l].to_bits(), b[l].to_bits(), "rho = {}", rho[l]);
             }
             t += 0.0071;
+        }
+    }
+
+    /// The row form gives the per-node ψ's bits at every length: shorter than a block
+    /// (8 at a time, then node by node), whole blocks, and a last block overlapping the
+    /// one before; densities across the range of `vector_psi_equals_portable_psi`, NaN,
+    /// +∞ and −0 among them.
+    #[test]
+    fn row_psi_equals_node_psi() {
+        let (psi0, rho0) = (4.0, 1.3);
+        for n in [0, 1, 7, 8, 9, 15, 16, 17, 31, 32, 33, 101, 102] {
+            let rho: Vec<f64> = (0..n)
+                .map(|x| match x % 13 {
+                    5 => f64::NAN,
+                    7 => f64::INFINITY,
+                    11 => -0.0,
+                    _ => -5.0 + 0.731 * x as f64,
+                })
+                .collect();
+            let mut out = vec![7.0; n];
+            psi_exponential_row(&rho, &mut out, psi0, rho0);
+            for (x, (&r, &p)) in rho.iter().zip(&out).enumerate() {
+                let want = psi_exponential_lanes(&[r], psi0, rho0)[0];
+                // A NaN's sign and payload are not specified (LLVM may give either sign
+                // for the same source in two places): NaN for NaN, else the same bits.
+                if want.is_nan() {
+                    assert!(p.is_nan(), "n {n}, x {x}: {p}");
+                } else {
+                    assert_eq!(p.to_bits(), want.to_bits(), "n {n}, x {x}, rho {r}");
+                }
+            }
         }
     }
 
