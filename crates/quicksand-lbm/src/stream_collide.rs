@@ -461,13 +461,14 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
         // Bounce-back is staged in the solid slots (`bounce_back::stage_row`): solid
         // lanes are only left out of the stores (a solid node's populations are not
         // state: the staging fills the slots that are pulled, a refill the rest).
-        let special = flagged && flags.contains(&SOLID);
+        // The lanes' flags compared all at once (`contains` called memchr per chunk:
+        // 1 % of a one-thread `bench coupled` step).
         let mut solid = 0u8;
-        if special {
-            for l in 0..W {
-                solid |= ((flags[l] == SOLID) as u8) << l;
+        if flagged {
+            for (l, &f) in flags.iter().enumerate() {
+                solid |= u8::from(f == SOLID) << l;
             }
-            if solid & mask == mask {
+            if solid != 0 && solid & mask == mask {
                 continue;
             }
         }
