@@ -130,7 +130,7 @@ pub(crate) trait Vector: Arith {
     /// Independent dependency chains then stay interleaved step by step in the code —
     /// LLVM's scheduler otherwise lays them one after the other, and a long chain fills
     /// the FP scheduler of Zen 3 before the next one's operations can issue. No
-    /// instruction is emitted. Slices of 2 or 4 registers; others are left alone.
+    /// instruction is emitted. Slices of 2, 4 or 6 registers; others are left alone.
     fn pin(v: &mut [Self]);
 }
 
@@ -159,6 +159,21 @@ macro_rules! pin_regs {
                         inout($class) * b,
                         inout($class) * c,
                         inout($class) * d,
+                        options(pure, nomem, nostack, preserves_flags)
+                    )
+                }
+            }
+            [a, b, c, d, e, f] => {
+                // SAFETY: as above.
+                unsafe {
+                    std::arch::asm!(
+                        "/* {0} {1} {2} {3} {4} {5} */",
+                        inout($class) * a,
+                        inout($class) * b,
+                        inout($class) * c,
+                        inout($class) * d,
+                        inout($class) * e,
+                        inout($class) * f,
                         options(pure, nomem, nostack, preserves_flags)
                     )
                 }
@@ -670,6 +685,60 @@ unsafe fn sc_force<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
     force
 }
 
+/// [`sc_force`] of both halves of an AVX2 chunk (lanes 0..4 and 4..8), direction by
+/// direction across the two: the same operations per lane in the same order (the same
+/// bits), with the six sums' chains held in step ([`Vector::pin`]). As two calls, one
+/// half's chains were laid after the other's (5.5 % of a one-thread `bench coupled`
+/// profile).
+///
+/// # Safety
+/// As [`sc_force`] for both halves.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sc_force_halves<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
+    io: &ChunkIo<'_, '_, T, D>,
+) -> [[V; 3]; 2] {
+    // SAFETY: by the caller.
+    let zero = unsafe { V::splat(0.0) };
+    // Half h's component c at 3h + c.
+    let mut force = [zero; 6];
+    let Some(sc) = io.sc else {
+        return [[zero; 3]; 2];
+    };
+    // SAFETY: as `sc_force`.
+    unsafe {
+        unrolled!(i in 1..L::Q => {
+            let e = L::E[i];
+            let pn = sc.psi.as_ptr().add(sc.at[i]);
+            // As `sc_force`: one prefetch per chunk and neighbour row.
+            if e[0] >= 0 {
+                _mm_prefetch::<_MM_HINT_T0>(pn.wrapping_add(PREFETCH / 8).cast::<i8>());
+            }
+            for h in 0..2 {
+                let wp = V::splat(L::W[i]).mul(V::load(pn.add(h * V::LANES)));
+                for c in 0..3 {
+                    let f = &mut force[3 * h + c];
+                    match e[c] {
+                        1 => *f = f.add(wp),
+                        -1 => *f = f.sub(wp),
+                        _ => {}
+                    }
+                }
+            }
+            V::pin(&mut force);
+        });
+        let mut out = [[zero; 3]; 2];
+        for (h, o) in out.iter_mut().enumerate() {
+            let pc = sc.psi.as_ptr().add(sc.center + h * V::LANES);
+            let s = V::splat(-sc.g).mul(V::load(pc));
+            for c in 0..3 {
+                o[c] = force[3 * h + c].mul(s);
+            }
+        }
+        out
+    }
+}
+
 /// [`chunk`] for f32 populations, with AVX2 (on AVX-512 CPUs too): the eight lanes'
 /// populations are loaded, relaxed and stored as one `__m256`, in f32 arithmetic; ρ, j,
 /// the forces and the other per-node terms are formed in f64, four lanes at a time
@@ -687,7 +756,7 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
     let mut m = ChunkMoments::zero();
     // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
     unsafe {
-        let force = [0, __m256d::LANES].map(|lane0| sc_force::<__m256d, L, T, D>(&io, lane0));
+        let force = sc_force_halves::<__m256d, L, T, D>(&io);
         let lane = |l: u8| lane_mask(io.mask, l) as i32;
         let mut grids = InGrids {
             io: &io,
