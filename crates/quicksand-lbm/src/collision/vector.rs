@@ -131,7 +131,11 @@ pub(crate) trait Vector: Arith {
     /// LLVM's scheduler otherwise lays them one after the other, and a long chain fills
     /// the FP scheduler of Zen 3 before the next one's operations can issue. No
     /// instruction is emitted. Slices of 2, 4 or 6 registers; others are left alone.
-    fn pin(v: &mut [Self]);
+    ///
+    /// # Safety
+    /// As every method: the CPU has the vector's instruction set (the values pass through
+    /// its registers).
+    unsafe fn pin(v: &mut [Self]);
 }
 
 /// [`Vector::pin`] for one register class.
@@ -284,7 +288,7 @@ impl Vector for __m512d {
         out[..8].copy_from_slice(&unsafe { std::mem::transmute::<__m512d, [f64; 8]>(self) });
     }
     #[inline(always)]
-    fn pin(_: &mut [Self]) {
+    unsafe fn pin(_: &mut [Self]) {
         // Not measured on an AVX-512 machine since it was written: left as it was.
     }
 }
@@ -362,7 +366,7 @@ impl Vector for __m256d {
         out[..4].copy_from_slice(&unsafe { std::mem::transmute::<__m256d, [f64; 4]>(self) });
     }
     #[inline(always)]
-    fn pin(v: &mut [Self]) {
+    unsafe fn pin(v: &mut [Self]) {
         pin_regs!(v, ymm_reg);
     }
 }

@@ -192,6 +192,7 @@ pub(crate) fn psi_exponential_row(rho: &[f64], out: &mut [f64], psi0: f64, rho0:
 type RowBlock = unsafe fn(&[f64], &mut [f64], f64, f64);
 
 /// Densities per block of [`psi_exponential_row`].
+#[cfg(target_arch = "x86_64")]
 const ROW_BLOCK: usize = 16;
 
 /// [`psi_exponential_row`]'s block in AVX-512 registers.
