@@ -285,7 +285,7 @@ mod tests {
     use super::*;
 
     /// The vector ψ gives the portable ψ's bits, over densities from −5 to 50 (negative
-    /// ones give positive arguments), tiny ones, ±0, NaN and ±∞.
+    /// ones give positive arguments), tiny ones, ±0, NaN (compared as NaN) and ±∞.
     #[test]
     fn vector_psi_equals_portable_psi() {
         let (psi0, rho0) = (4.0, 1.0);
@@ -306,7 +306,12 @@ mod tests {
             let a = psi_exponential_lanes(&rho, psi0, rho0);
             let b = psi_exponential_8(&rho, psi0, rho0);
             for l in 0..8 {
-                assert_eq!(a[l].to_bits(), b[l].to_bits(), "rho = {}", rho[l]);
+                // NaN as NaN: its sign is not specified (see `row_psi_equals_node_psi`).
+                if a[l].is_nan() {
+                    assert!(b[l].is_nan(), "rho = {}: {}", rho[l], b[l]);
+                } else {
+                    assert_eq!(a[l].to_bits(), b[l].to_bits(), "rho = {}", rho[l]);
+                }
             }
             t += 0.0071;
         }
