@@ -138,51 +138,26 @@ pub(crate) trait Vector: Arith {
     unsafe fn pin(v: &mut [Self]);
 }
 
-/// [`Vector::pin`] for one register class.
+/// [`Vector::pin`] for one register class: one empty `asm!` over the slice's registers,
+/// for slices of 2, 4 or 6.
 #[cfg(target_arch = "x86_64")]
 macro_rules! pin_regs {
     ($v:expr, $class:ident) => {
         match $v {
-            [a, b] => {
-                // SAFETY: an empty template: no instruction, no memory, no flags.
-                unsafe {
-                    std::arch::asm!(
-                        "/* {0} {1} */",
-                        inout($class) * a,
-                        inout($class) * b,
-                        options(pure, nomem, nostack, preserves_flags)
-                    )
-                }
-            }
-            [a, b, c, d] => {
-                // SAFETY: as above.
-                unsafe {
-                    std::arch::asm!(
-                        "/* {0} {1} {2} {3} */",
-                        inout($class) * a,
-                        inout($class) * b,
-                        inout($class) * c,
-                        inout($class) * d,
-                        options(pure, nomem, nostack, preserves_flags)
-                    )
-                }
-            }
-            [a, b, c, d, e, f] => {
-                // SAFETY: as above.
-                unsafe {
-                    std::arch::asm!(
-                        "/* {0} {1} {2} {3} {4} {5} */",
-                        inout($class) * a,
-                        inout($class) * b,
-                        inout($class) * c,
-                        inout($class) * d,
-                        inout($class) * e,
-                        inout($class) * f,
-                        options(pure, nomem, nostack, preserves_flags)
-                    )
-                }
-            }
+            [a, b] => pin_regs!(@asm $class; a b),
+            [a, b, c, d] => pin_regs!(@asm $class; a b c d),
+            [a, b, c, d, e, f] => pin_regs!(@asm $class; a b c d e f),
             _ => {}
+        }
+    };
+    (@asm $class:ident; $($r:ident)+) => {
+        // SAFETY: an empty template: no instruction, no memory, no flags.
+        unsafe {
+            std::arch::asm!(
+                concat!("/*", $(" {", stringify!($r), "}",)+ " */"),
+                $($r = inout($class) *$r,)+
+                options(pure, nomem, nostack, preserves_flags)
+            )
         }
     };
 }
@@ -655,7 +630,27 @@ unsafe fn sc_force<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
     io: &ChunkIo<'_, '_, T, D>,
     lane0: usize,
 ) -> [V; 3] {
-    let mut force = [V::splat(0.0); 3];
+    // SAFETY: by the caller.
+    let [force] = unsafe { sc_forces::<V, L, T, D, 1>(io, lane0) };
+    force
+}
+
+/// [`sc_force`] of H consecutive groups of `V::LANES` lanes from `lane0` (both halves of
+/// an AVX2 chunk with H = 2), direction by direction across the groups: the same
+/// operations per lane in the same order (the same bits), the 3H sums' chains held in
+/// step ([`Vector::pin`]). As two calls for the f32 chunk's halves, one half's chains were
+/// laid after the other's (5.5 % of a one-thread `bench coupled` profile).
+///
+/// # Safety
+/// As [`sc_force`] for every group.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sc_forces<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize, const H: usize>(
+    io: &ChunkIo<'_, '_, T, D>,
+    lane0: usize,
+) -> [[V; 3]; H] {
+    // SAFETY: by the caller.
+    let mut force = [[unsafe { V::splat(0.0) }; 3]; H];
     let Some(sc) = io.sc else {
         return force;
     };
@@ -671,76 +666,27 @@ unsafe fn sc_force<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
             if lane0 == 0 && e[0] >= 0 {
                 _mm_prefetch::<_MM_HINT_T0>(pn.wrapping_add(PREFETCH / 8).cast::<i8>());
             }
-            let wp = V::splat(L::W[i]).mul(V::load(pn));
-            for c in 0..3 {
-                match e[c] {
-                    1 => force[c] = force[c].add(wp),
-                    -1 => force[c] = force[c].sub(wp),
-                    _ => {}
-                }
-            }
-        });
-        let pc = sc.psi.as_ptr().add(sc.center + lane0);
-        let s = V::splat(-sc.g).mul(V::load(pc));
-        for f in &mut force {
-            *f = f.mul(s);
-        }
-    }
-    force
-}
-
-/// [`sc_force`] of both halves of an AVX2 chunk (lanes 0..4 and 4..8), direction by
-/// direction across the two: the same operations per lane in the same order (the same
-/// bits), with the six sums' chains held in step ([`Vector::pin`]). As two calls, one
-/// half's chains were laid after the other's (5.5 % of a one-thread `bench coupled`
-/// profile).
-///
-/// # Safety
-/// As [`sc_force`] for both halves.
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-unsafe fn sc_force_halves<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize>(
-    io: &ChunkIo<'_, '_, T, D>,
-) -> [[V; 3]; 2] {
-    // SAFETY: by the caller.
-    let zero = unsafe { V::splat(0.0) };
-    // Half h's component c at 3h + c.
-    let mut force = [zero; 6];
-    let Some(sc) = io.sc else {
-        return [[zero; 3]; 2];
-    };
-    // SAFETY: as `sc_force`.
-    unsafe {
-        unrolled!(i in 1..L::Q => {
-            let e = L::E[i];
-            let pn = sc.psi.as_ptr().add(sc.at[i]);
-            // As `sc_force`: one prefetch per chunk and neighbour row.
-            if e[0] >= 0 {
-                _mm_prefetch::<_MM_HINT_T0>(pn.wrapping_add(PREFETCH / 8).cast::<i8>());
-            }
-            for h in 0..2 {
+            for (h, f) in force.iter_mut().enumerate() {
                 let wp = V::splat(L::W[i]).mul(V::load(pn.add(h * V::LANES)));
                 for c in 0..3 {
-                    let f = &mut force[3 * h + c];
                     match e[c] {
-                        1 => *f = f.add(wp),
-                        -1 => *f = f.sub(wp),
+                        1 => f[c] = f[c].add(wp),
+                        -1 => f[c] = f[c].sub(wp),
                         _ => {}
                     }
                 }
             }
-            V::pin(&mut force);
+            V::pin(force.as_flattened_mut());
         });
-        let mut out = [[zero; 3]; 2];
-        for (h, o) in out.iter_mut().enumerate() {
-            let pc = sc.psi.as_ptr().add(sc.center + h * V::LANES);
+        for (h, f) in force.iter_mut().enumerate() {
+            let pc = sc.psi.as_ptr().add(sc.center + lane0 + h * V::LANES);
             let s = V::splat(-sc.g).mul(V::load(pc));
-            for c in 0..3 {
-                o[c] = force[3 * h + c].mul(s);
+            for v in f {
+                *v = v.mul(s);
             }
         }
-        out
     }
+    force
 }
 
 /// [`chunk`] for f32 populations, with AVX2 (on AVX-512 CPUs too): the eight lanes'
@@ -760,7 +706,7 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
     let mut m = ChunkMoments::zero();
     // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
     unsafe {
-        let force = sc_force_halves::<__m256d, L, T, D>(&io);
+        let force = sc_forces::<__m256d, L, T, D, 2>(&io, 0);
         let lane = |l: u8| lane_mask(io.mask, l) as i32;
         let mut grids = InGrids {
             io: &io,
