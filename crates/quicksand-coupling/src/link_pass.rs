@@ -30,7 +30,7 @@ use rayon::prelude::*;
 
 use quicksand_lbm::boundary::bounce_back::{LinkGroup, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
-use quicksand_lbm::lattice::CS2;
+use quicksand_lbm::lattice::{CS2, Q_MAX};
 use quicksand_lbm::{Grid, Lattice, Real};
 
 use crate::momentum_exchange::{cross, lever, link_midpoint, Exchange, MomentumRule};
@@ -152,6 +152,164 @@ pub(crate) struct ExchangeScratch {
     sc: Vec<ScPending>,
 }
 
+/// One group's sums over its links ([`ExchangeHook::group`]): the exchange along the
+/// links Σ e_j (f_out + f_back − 2 w_j ρ_ref) and, for the Galilean-invariant rule, its
+/// part across them and that part's torque; the Shan–Chen geometry Σ w_j e_j; and the
+/// drag's Σ w_j |e_j|² and Σ w_j |r_x × e_j|².
+struct LinkSums {
+    along: [f64; 3],
+    across: [f64; 3],
+    across_torque: [f64; 3],
+    we: [f64; 3],
+    w_ee: f64,
+    w_re: f64,
+}
+
+/// [`LinkSums`] link by link, in link order.
+#[inline(always)]
+fn link_sums<L: Lattice, const GALILEAN: bool>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
+    let r = g.lever;
+    // Per link j (towards the solid, j = dir̄; f*_j(x) = f_out, f_back the value that
+    // comes back) the exchange ΔP_j = e_j (f_out + f_back − 2 w_j ρ_ref)
+    // [− u_b (f_out − f_back), Wen et al.]: the part along e_j summed over the group
+    // (its torque about the centre is r_x × that sum, since the lever to the link's
+    // midpoint is r_x + e_j/2 and e_j × e_j = 0), the Galilean part with its own
+    // lever and midpoint velocity u_x + ½ ω × e_j.
+    let mut along = [0.0; 3];
+    let mut across = [0.0; 3];
+    let mut across_torque = [0.0; 3];
+    // Σ w_j e_j (the Shan–Chen force's geometry), Σ w_j |e_j|², Σ w_j |r_x × e_j|².
+    let mut we = [0.0; 3];
+    let mut w_ee = 0.0;
+    let mut w_re = 0.0;
+    for (l, &f_back) in g.links.iter().zip(g.bounced) {
+        let j = L::OPP[l.dir()];
+        let e = L::EF[j];
+        let w = L::W[j];
+        let f_out = l.f_out();
+        let s = f_out + f_back - 2.0 * w * rho_ref;
+        for c in 0..3 {
+            along[c] += e[c] * s;
+            we[c] += w * e[c];
+        }
+        if GALILEAN {
+            let oe = cross(g.omega, e);
+            let k = f_out - f_back;
+            let dp = [0, 1, 2].map(|c| -(g.wall_velocity[c] + 0.5 * oe[c]) * k);
+            let t = cross([0, 1, 2].map(|c| r[c] + 0.5 * e[c]), dp);
+            for c in 0..3 {
+                across[c] += dp[c];
+                across_torque[c] += t[c];
+            }
+        }
+        let re = cross(r, e);
+        w_ee += w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        w_re += w * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
+    }
+    LinkSums {
+        along,
+        across,
+        across_torque,
+        we,
+        w_ee,
+        w_re,
+    }
+}
+
+/// Per direction j the constants of [`link_sums`]: e_j in the lanes (x, y, z, 0) and
+/// rotated to (z, x, y, 0) and (y, z, x, 0) (for r × e_j), 2 w_j and w_j |e_j|², each
+/// formed with the operations of the link-by-link sums (the same bits).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+struct DirLanes {
+    e: [[f64; 4]; Q_MAX],
+    e_zxy: [[f64; 4]; Q_MAX],
+    e_yzx: [[f64; 4]; Q_MAX],
+    two_w: [f64; Q_MAX],
+    w_ee: [f64; Q_MAX],
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+const fn dir_lanes<L: Lattice>() -> DirLanes {
+    let mut d = DirLanes {
+        e: [[0.0; 4]; Q_MAX],
+        e_zxy: [[0.0; 4]; Q_MAX],
+        e_yzx: [[0.0; 4]; Q_MAX],
+        two_w: [0.0; Q_MAX],
+        w_ee: [0.0; Q_MAX],
+    };
+    let mut j = 0;
+    while j < L::Q {
+        let e = L::EF[j];
+        let w = L::W[j];
+        d.e[j] = [e[0], e[1], e[2], 0.0];
+        d.e_zxy[j] = [e[2], e[0], e[1], 0.0];
+        d.e_yzx[j] = [e[1], e[2], e[0], 0.0];
+        d.two_w[j] = 2.0 * w;
+        d.w_ee[j] = w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        j += 1;
+    }
+    d
+}
+
+/// [`link_sums`] for Ladd's rule (nothing across the links), each link's three
+/// components in the lanes of one AVX vector: the same operations lane by lane, in the
+/// same order, so the same bits, in about half the instructions.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[inline(always)]
+fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
+    use std::arch::x86_64::*;
+    let k = const { &dir_lanes::<L>() };
+    let r = g.lever;
+    // SAFETY: AVX is enabled at compile time (the cfg above); every load reads four
+    // f64 of a `[f64; 4]`.
+    unsafe {
+        let r_yzx = _mm256_setr_pd(r[1], r[2], r[0], 0.0);
+        let r_zxy = _mm256_setr_pd(r[2], r[0], r[1], 0.0);
+        let mut along = _mm256_setzero_pd();
+        let mut we = _mm256_setzero_pd();
+        let mut w_ee = 0.0;
+        let mut w_re = 0.0;
+        for (l, &f_back) in g.links.iter().zip(g.bounced) {
+            let j = L::OPP[l.dir()];
+            let e = _mm256_loadu_pd(k.e[j].as_ptr());
+            let w = L::W[j];
+            let s = l.f_out() + f_back - k.two_w[j] * rho_ref;
+            along = _mm256_add_pd(along, _mm256_mul_pd(e, _mm256_set1_pd(s)));
+            we = _mm256_add_pd(we, _mm256_mul_pd(_mm256_set1_pd(w), e));
+            // r × e_j = (r_y e_z − r_z e_y, r_z e_x − r_x e_z, r_x e_y − r_y e_x).
+            let re = _mm256_sub_pd(
+                _mm256_mul_pd(r_yzx, _mm256_loadu_pd(k.e_zxy[j].as_ptr())),
+                _mm256_mul_pd(r_zxy, _mm256_loadu_pd(k.e_yzx[j].as_ptr())),
+            );
+            let q = _mm256_mul_pd(re, re);
+            let lo = _mm256_castpd256_pd128(q);
+            let q01 = _mm_add_sd(lo, _mm_unpackhi_pd(lo, lo));
+            let q012 = _mm_add_sd(q01, _mm256_extractf128_pd(q, 1));
+            w_ee += k.w_ee[j];
+            w_re += w * _mm_cvtsd_f64(q012);
+        }
+        let mut a = [0.0; 4];
+        let mut b = [0.0; 4];
+        _mm256_storeu_pd(a.as_mut_ptr(), along);
+        _mm256_storeu_pd(b.as_mut_ptr(), we);
+        LinkSums {
+            along: [a[0], a[1], a[2]],
+            across: [0.0; 3],
+            across_torque: [0.0; 3],
+            we: [b[0], b[1], b[2]],
+            w_ee,
+            w_re,
+        }
+    }
+}
+
+/// [`link_sums`] for Ladd's rule, where AVX is not enabled.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+#[inline(always)]
+fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
+    link_sums::<L, false>(g, rho_ref)
+}
+
 impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
     type Scratch = ExchangeScratch;
     type Plane = PlaneAcc;
@@ -177,43 +335,19 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         let rho_ref = if g.gas { 0.0 } else { lp.rho_ref };
         let galilean = lp.rule == MomentumRule::GalileanInvariant;
         let r = g.lever;
-        // Per link j (towards the solid, j = dir̄; f*_j(x) = f_out, f_back the value that
-        // comes back) the exchange ΔP_j = e_j (f_out + f_back − 2 w_j ρ_ref)
-        // [− u_b (f_out − f_back), Wen et al.]: the part along e_j summed over the group
-        // (its torque about the centre is r_x × that sum, since the lever to the link's
-        // midpoint is r_x + e_j/2 and e_j × e_j = 0), the Galilean part with its own
-        // lever and midpoint velocity u_x + ½ ω × e_j.
-        let mut along = [0.0; 3];
-        let mut across = [0.0; 3];
-        let mut across_torque = [0.0; 3];
-        // Σ w_j e_j (the Shan–Chen force's geometry), Σ w_j |e_j|², Σ w_j |r_x × e_j|².
-        let mut we = [0.0; 3];
-        let mut w_ee = 0.0;
-        let mut w_re = 0.0;
-        for (l, &f_back) in g.links.iter().zip(g.bounced) {
-            let j = L::OPP[l.dir()];
-            let e = L::EF[j];
-            let w = L::W[j];
-            let f_out = l.f_out();
-            let s = f_out + f_back - 2.0 * w * rho_ref;
-            for c in 0..3 {
-                along[c] += e[c] * s;
-                we[c] += w * e[c];
-            }
-            if galilean {
-                let oe = cross(g.omega, e);
-                let k = f_out - f_back;
-                let dp = [0, 1, 2].map(|c| -(g.wall_velocity[c] + 0.5 * oe[c]) * k);
-                let t = cross([0, 1, 2].map(|c| r[c] + 0.5 * e[c]), dp);
-                for c in 0..3 {
-                    across[c] += dp[c];
-                    across_torque[c] += t[c];
-                }
-            }
-            let re = cross(r, e);
-            w_ee += w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-            w_re += w * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
-        }
+        // The exchange of the links ([`link_sums`]).
+        let LinkSums {
+            along,
+            across,
+            across_torque,
+            we,
+            w_ee,
+            w_re,
+        } = if galilean {
+            link_sums::<L, true>(g, rho_ref)
+        } else {
+            ladd_sums::<L>(g, rho_ref)
+        };
         let t = cross(r, along);
         let acc = acc_of(plane, &mut scratch.slot, p);
         for c in 0..3 {

@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::moving_wall::ladd_term;
+use super::moving_wall::{ladd_term, ladd_terms};
 use super::{BodyMotion, FLUID};
 use crate::clock;
 use crate::grid::Grid;
@@ -282,12 +282,21 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     for g in plane.row(y) {
         let body = &rs.bodies[g.body as usize];
         let links = &plane.links[g.start as usize..g.end as usize];
-        // The same operations as `stage_row` with this motion.
+        // The same operations as `stage_row` with this motion (all directions' wall
+        // terms at once for a moving body: the same bits as one by one).
         let wall = WallAt::new(body, g.node(), dims, false);
-        for l in links {
-            let v = wall.bounced::<L>(l.dir as usize, g.rho, l.f_out);
-            // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
-            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
+        if wall.moving {
+            let terms = ladd_terms::<L>(g.rho, wall.velocity);
+            for l in links {
+                let v = l.f_out + terms[l.dir as usize];
+                // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
+                unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
+            }
+        } else {
+            for l in links {
+                // SAFETY: as above.
+                unsafe { pops.write(l.slot as usize, T::from_f64(l.f_out)) };
+            }
         }
     }
 }
@@ -527,36 +536,52 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     let n = grid.n();
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let base = grid.idx(0, y, z);
+    // Every node of the row has its Q slots k n + id in the view.
+    assert!(base + grid.nx <= n && L::Q * n <= pops.len());
+    let f = pops.ptr();
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let (a, b) = rec.rows[y];
     let mut bounced = [0.0f64; Q_MAX];
     // The node of the last group and its density (a node next to two bodies has two
     // groups, one after the other).
-    let mut last: Option<(usize, f64)> = None;
+    let mut last = (usize::MAX, 0.0);
     for gi in a as usize..b as usize {
         let g = rec.groups[gi];
         let node = g.node();
         let id = base + node[0];
-        // SAFETY: a slot of fluid node `id`, which no staging writes.
-        let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
-        let rho = match last {
-            Some((at, rho)) if at == id => rho,
-            _ => {
-                let rho = node_density::<L>(column);
-                // SAFETY: node `id` belongs to this task's row.
-                unsafe { st.near_rho.write(id, rho) };
-                rho
-            }
+        // SAFETY: a slot of fluid node `id` of this row (asserted in the view), which no
+        // staging writes.
+        let column = |k: usize| unsafe { f.add(k * n + id).read() }.to_f64();
+        let rho = if last.0 == id {
+            last.1
+        } else {
+            let rho = node_density::<L>(column);
+            // SAFETY: node `id` belongs to this task's row.
+            unsafe { st.near_rho.write(id, rho) };
+            rho
         };
-        last = Some((id, rho));
+        last = (id, rho);
         let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
         let links = &mut rec.links[g.start as usize..g.end as usize];
-        for (k, l) in links.iter_mut().enumerate() {
-            let i = l.dir as usize;
-            l.f_out = column(L::OPP[i]);
-            // SAFETY: as in `stage_row`.
-            bounced[k] = unsafe { bounce_link::<L, T>(pops, &wall, i, rho, l.f_out, l.slot) };
+        // The same values as `bounce_link` per link: f*_ī(x), plus the wall term of a
+        // moving body (all directions' terms at once, the same bits as one by one).
+        if wall.moving {
+            let terms = ladd_terms::<L>(rho, wall.velocity);
+            for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
+                let i = l.dir as usize;
+                l.f_out = column(L::OPP[i]);
+                *v = l.f_out + terms[i];
+                // SAFETY: as in `stage_row`.
+                unsafe { pops.write(l.slot as usize, T::from_f64(*v)) };
+            }
+        } else {
+            for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
+                l.f_out = column(L::OPP[l.dir as usize]);
+                *v = l.f_out;
+                // SAFETY: as in `stage_row`.
+                unsafe { pops.write(l.slot as usize, T::from_f64(*v)) };
+            }
         }
         rec.groups[gi].rho = rho;
         let links = &rec.links[g.start as usize..g.end as usize];

@@ -140,7 +140,7 @@ pub(crate) trait Vector: Arith {
 
 /// [`Vector::pin`] for one register class: one empty `asm!` over the slice's registers,
 /// for slices of 2, 4 or 6.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 macro_rules! pin_regs {
     ($v:expr, $class:ident) => {
         match $v {
@@ -342,7 +342,13 @@ impl Vector for __m256d {
     }
     #[inline(always)]
     unsafe fn pin(v: &mut [Self]) {
+        // The ymm register class needs AVX where the `asm!` is written; a build for a
+        // target without it at compile time (the AVX2 kernels then run behind runtime
+        // detection) leaves the chains to the compiler: scheduling only, the same bits.
+        #[cfg(target_feature = "avx")]
         pin_regs!(v, ymm_reg);
+        #[cfg(not(target_feature = "avx"))]
+        let _ = v;
     }
 }
 
