@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::moving_wall::{ladd_term, ladd_terms};
+use super::moving_wall::ladd_terms;
 use super::{BodyMotion, FLUID};
 use crate::clock;
 use crate::grid::Grid;
@@ -282,21 +282,13 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     for g in plane.row(y) {
         let body = &rs.bodies[g.body as usize];
         let links = &plane.links[g.start as usize..g.end as usize];
-        // The same operations as `stage_row` with this motion (all directions' wall
-        // terms at once for a moving body: the same bits as one by one).
+        // The same operations as `stage_row` with this motion.
         let wall = WallAt::new(body, g.node(), dims, false);
-        if wall.moving {
-            let terms = ladd_terms::<L>(g.rho, wall.velocity);
-            for l in links {
-                let v = l.f_out + terms[l.dir as usize];
-                // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
-                unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
-            }
-        } else {
-            for l in links {
-                // SAFETY: as above.
-                unsafe { pops.write(l.slot as usize, T::from_f64(l.f_out)) };
-            }
+        let terms = wall.terms::<L>(g.rho);
+        for l in links {
+            let v = wall.bounced(&terms, l.dir as usize, l.f_out);
+            // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
+            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
         }
     }
 }
@@ -342,12 +334,24 @@ impl WallAt {
         }
     }
 
-    /// The population that comes back along i: f*_ī(x) = `f_out`, plus the moving-wall
-    /// term for a moving body.
+    /// The moving-wall terms of every direction at the node's density `rho`
+    /// ([`ladd_terms`], all at once: the same bits as one link at a time); zero for a
+    /// body at rest, whose links take none.
     #[inline(always)]
-    fn bounced<L: Lattice>(&self, i: usize, rho: f64, f_out: f64) -> f64 {
+    fn terms<L: Lattice>(&self, rho: f64) -> [f64; Q_MAX] {
         if self.moving {
-            f_out + ladd_term::<L>(i, rho, self.velocity)
+            ladd_terms::<L>(rho, self.velocity)
+        } else {
+            [0.0; Q_MAX]
+        }
+    }
+
+    /// The population that comes back along i: f*_ī(x) = `f_out`, plus the moving-wall
+    /// term `terms[i]` ([`Self::terms`]) for a moving body.
+    #[inline(always)]
+    fn bounced(&self, terms: &[f64; Q_MAX], i: usize, f_out: f64) -> f64 {
+        if self.moving {
+            f_out + terms[i]
         } else {
             f_out
         }
@@ -564,24 +568,12 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         last = (id, rho);
         let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
         let links = &mut rec.links[g.start as usize..g.end as usize];
-        // The same values as `bounce_link` per link: f*_ī(x), plus the wall term of a
-        // moving body (all directions' terms at once, the same bits as one by one).
-        if wall.moving {
-            let terms = ladd_terms::<L>(rho, wall.velocity);
-            for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
-                let i = l.dir as usize;
-                l.f_out = column(L::OPP[i]);
-                *v = l.f_out + terms[i];
-                // SAFETY: as in `stage_row`.
-                unsafe { pops.write(l.slot as usize, T::from_f64(*v)) };
-            }
-        } else {
-            for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
-                l.f_out = column(L::OPP[l.dir as usize]);
-                *v = l.f_out;
-                // SAFETY: as in `stage_row`.
-                unsafe { pops.write(l.slot as usize, T::from_f64(*v)) };
-            }
+        let terms = wall.terms::<L>(rho);
+        for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
+            let i = l.dir as usize;
+            l.f_out = column(L::OPP[i]);
+            // SAFETY: as in `stage_row`.
+            *v = unsafe { bounce_link::<T>(pops, &wall, &terms, i, l.f_out, l.slot) };
         }
         rec.groups[gi].rho = rho;
         let links = &rec.links[g.start as usize..g.end as usize];
@@ -614,6 +606,9 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let rows = source_rows::<L>(grid, y, z);
     let base = grid.idx(0, y, z);
+    // Every node of the row has its Q slots k n + id in the view.
+    assert!(base + grid.nx <= n && L::Q * n <= pops.len());
+    let f = pops.ptr();
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let start = rec.groups.len() as u32;
@@ -627,8 +622,9 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         if m == 0 {
             continue;
         }
-        // SAFETY: a slot of fluid node `id`, which no staging writes.
-        let column = |k: usize| unsafe { pops.get(k * n + id) }.to_f64();
+        // SAFETY: a slot of fluid node `id` of this row (asserted in the view), which no
+        // staging writes.
+        let column = |k: usize| unsafe { f.add(k * n + id).read() }.to_f64();
         let rho = node_density::<L>(column);
         // SAFETY: node `id` belongs to this task's row.
         unsafe { st.near_rho.write(id, rho) };
@@ -636,6 +632,7 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         // The open group: its body, wall and first link.
         let mut b = FLUID;
         let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
+        let mut terms = [0.0; Q_MAX];
         let mut first = rec.links.len();
         while m != 0 {
             let i = m.trailing_zeros() as usize;
@@ -651,13 +648,14 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 }
                 b = owner_i;
                 wall = WallAt::new(&st.bodies[b as usize], node, dims, H::ACTIVE);
+                terms = wall.terms::<L>(rho);
                 first = rec.links.len();
             }
             let f_out = column(L::OPP[i]);
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             bounced[rec.links.len() - first] =
-                unsafe { bounce_link::<L, T>(pops, &wall, i, rho, f_out, si as u32) };
+                unsafe { bounce_link::<T>(pops, &wall, &terms, i, f_out, si as u32) };
             rec.links.push(Relink {
                 slot: si as u32,
                 dir: i as u32,
@@ -672,21 +670,22 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 }
 
 /// Writes the value that comes back along link i into its solid slot and returns it:
-/// f*_ī(x) = `f_out` plus the moving-wall term ([`WallAt::bounced`]). The one place both
-/// [`stage_row`] and [`reuse_row`] form it, so that they give the same bits.
+/// f*_ī(x) = `f_out` plus the moving-wall term ([`WallAt::bounced`] with the wall's
+/// `terms`). The one place both [`stage_row`] and [`reuse_row`] form it, so that they
+/// give the same bits.
 ///
 /// # Safety
 /// Slot `slot` is written by this link alone and no other task reads it meanwhile.
 #[inline(always)]
-unsafe fn bounce_link<L: Lattice, T: Real>(
+unsafe fn bounce_link<T: Real>(
     pops: Pops<'_, T>,
     wall: &WallAt,
+    terms: &[f64; Q_MAX],
     i: usize,
-    rho: f64,
     f_out: f64,
     slot: u32,
 ) -> f64 {
-    let v = wall.bounced::<L>(i, rho, f_out);
+    let v = wall.bounced(terms, i, f_out);
     // SAFETY: by the caller.
     unsafe { pops.write(slot as usize, T::from_f64(v)) };
     v
