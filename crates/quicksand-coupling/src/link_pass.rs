@@ -30,7 +30,9 @@ use rayon::prelude::*;
 
 use quicksand_lbm::boundary::bounce_back::{LinkGroup, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
-use quicksand_lbm::lattice::{CS2, Q_MAX};
+use quicksand_lbm::lattice::CS2;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+use quicksand_lbm::lattice::Q_MAX;
 use quicksand_lbm::{Grid, Lattice, Real};
 
 use crate::momentum_exchange::{cross, lever, link_midpoint, Exchange, MomentumRule};
