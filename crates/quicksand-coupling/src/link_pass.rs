@@ -464,3 +464,70 @@ pub(crate) fn reduce(planes: &[PlaneAcc], out: &mut [Acc]) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{ladd_sums, link_sums, LinkSums};
+    use quicksand_lbm::boundary::bounce_back::{LinkGroup, Relink};
+    use quicksand_lbm::{Lattice, D3Q15, D3Q19, D3Q27};
+
+    fn bits(s: &LinkSums) -> Vec<u64> {
+        let mut v: Vec<f64> = Vec::new();
+        for a in [s.along, s.across, s.across_torque, s.we] {
+            v.extend(a);
+        }
+        v.extend([s.w_ee, s.w_re]);
+        v.into_iter().map(f64::to_bits).collect()
+    }
+
+    /// The AVX form of Ladd's per-link sums performs the link-by-link operations lane by
+    /// lane in the same order, so it must give the same bits (exact equality, no
+    /// tolerance): random groups of every size, directions ascending as staged, random
+    /// populations, levers and reference densities.
+    fn same_bits_as_link_by_link<L: Lattice>() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let mut links = Vec::new();
+            let mut bounced = Vec::new();
+            for i in 1..L::Q {
+                if next() < 0.35 {
+                    links.push(Relink::new(i as u32, i, 0.2 * next()));
+                    bounced.push(0.2 * next() - 0.01);
+                }
+            }
+            let lever = [0, 1, 2].map(|_| 12.0 * next() - 6.0);
+            let g = LinkGroup {
+                node: [3, 4, 5],
+                body: 0,
+                rho: 1.0 + next(),
+                lever,
+                wall_velocity: [0.0; 3],
+                omega: [0.0; 3],
+                links: &links,
+                bounced: &bounced,
+                gas: false,
+            };
+            let rho_ref = if next() < 0.5 { 0.0 } else { 2.0 * next() };
+            assert_eq!(
+                bits(&ladd_sums::<L>(&g, rho_ref)),
+                bits(&link_sums::<L, false>(&g, rho_ref)),
+                "{} links {:?}",
+                L::NAME,
+                links.iter().map(|l| l.dir()).collect::<Vec<_>>()
+            );
+        }
+    }
+
+    #[test]
+    fn ladd_sums_equal_the_link_by_link_sums() {
+        same_bits_as_link_by_link::<D3Q15>();
+        same_bits_as_link_by_link::<D3Q19>();
+        same_bits_as_link_by_link::<D3Q27>();
+    }
+}

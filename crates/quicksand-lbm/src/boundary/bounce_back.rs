@@ -69,6 +69,16 @@ pub struct Relink {
 }
 
 impl Relink {
+    /// A link as a staging records it: solid slot `slot` (i n + s), direction `dir` and
+    /// f*_ī(x) = `f_out` (for hooks' tests; the stagings build their own).
+    pub fn new(slot: u32, dir: usize, f_out: f64) -> Self {
+        Self {
+            slot,
+            dir: dir as u32,
+            f_out,
+        }
+    }
+
     /// The direction i the bounced population arrives along (x − e_i is solid).
     #[inline(always)]
     pub fn dir(&self) -> usize {
