@@ -255,7 +255,7 @@ const fn dir_lanes<L: Lattice>() -> DirLanes {
 
 /// [`link_sums`] for Ladd's rule (nothing across the links), each link's three
 /// components in the lanes of one AVX vector: the same operations lane by lane, in the
-/// same order, so the same bits, in about half the instructions.
+/// same order, so the same bits, in about half the operations (19 a link against 38).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 #[inline(always)]
 fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
