@@ -338,32 +338,26 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
         let galilean = lp.rule == MomentumRule::GalileanInvariant;
         let r = g.lever;
         // The exchange of the links ([`link_sums`]).
-        let LinkSums {
-            along,
-            across,
-            across_torque,
-            we,
-            w_ee,
-            w_re,
-        } = if galilean {
+        let s = if galilean {
             link_sums::<L, true>(g, rho_ref)
         } else {
             ladd_sums::<L>(g, rho_ref)
         };
-        let t = cross(r, along);
+        let t = cross(r, s.along);
         let acc = acc_of(plane, &mut scratch.slot, p);
         for c in 0..3 {
-            acc.force[c] += along[c] + across[c];
-            acc.torque[c] += t[c] + across_torque[c];
+            acc.force[c] += s.along[c] + s.across[c];
+            acc.torque[c] += t[c] + s.across_torque[c];
         }
         // The isotropic drag's c_j = 2 w_j ρ / c_s².
         let k = 2.0 * g.rho / CS2;
-        acc.drag[0] += k * w_ee;
-        acc.drag[1] += k * w_re;
+        acc.drag[0] += k * s.w_ee;
+        acc.drag[1] += k * s.w_re;
         if self.shan_chen_g.is_some() {
             // The Shan–Chen force G ψ_x w_j ψ_w e_j of the links (shan_chen_solid::
             // link_force), with ψ_x to come: its geometric part, Σ w_j e_j and its torque
             // r_x × Σ w_j e_j (the same e_j × e_j = 0).
+            let we = s.we;
             let tw = cross(r, we);
             scratch.sc.push(ScPending {
                 x: g.node[0],
