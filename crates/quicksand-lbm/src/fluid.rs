@@ -169,6 +169,9 @@ pub struct Fluid<L: Lattice, T: Real> {
     /// The links of the last staging, plane by plane, for the step's restaging (and
     /// the next staging's, where still current: [`LinkPlane::invalidate`]).
     staged_links: Vec<LinkPlane>,
+    /// The bodies' motions at the last staging: the step's restaging rewrites only the
+    /// links of bodies whose motion changed since ([`Restaging::after`]).
+    staged_bodies: Vec<BodyMotion>,
     /// Whether a staging may reuse a plane's record ([`Fluid::set_link_record_reuse`]).
     reuse_records: bool,
     rho: Vec<f64>,
@@ -226,6 +229,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             planes_staged: [0; 2],
             near_rho: vec![0.0; n],
             staged_links: vec![LinkPlane::default(); grid.nz],
+            staged_bodies: Vec::new(),
             reuse_records: true,
             rho: vec![0.0; n],
             u: vec![[0.0; 3]; n],
@@ -605,6 +609,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         };
         self.staging_busy_s += staging.busy_s();
         book_planes(&mut self.planes_staged, self.grid.nz, &staging);
+        self.staged_bodies.clone_from(&self.bodies);
         self.restage = false;
         planes
     }
@@ -679,7 +684,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             self.params.forcing.code()
         };
         let g = sc.map(|s| s.g).unwrap_or(0.0);
-        let restaging = Restaging::new(&self.bodies, &self.staged_links);
+        let restaging = Restaging::new(&self.bodies, &self.staged_links).after(&self.staged_bodies);
         let staging = restage.then_some(&restaging);
         let inp = StepInput {
             grid: self.grid,

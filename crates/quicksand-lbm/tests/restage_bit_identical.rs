@@ -4,8 +4,11 @@
 //! bit. Two identical fluids with a translating and spinning sphere next to a static
 //! wall: one is prepared with motion M1 and then given M2, the other steps with M2 from
 //! the start; after the step (and two more, the motion changing again after each
-//! prepare) their populations are identical. Without Shan–Chen, so that ψ — which keeps
-//! the densities of the prepare — plays no part.
+//! prepare) their populations are identical. A second sphere keeps one moving motion
+//! throughout, so the restaging skips its links (and the wall's) as unchanged since the
+//! staging: the test fails if it skips a changed body or rewrites an unchanged one
+//! wrongly. Without Shan–Chen, so that ψ — which keeps the densities of the prepare —
+//! plays no part.
 
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::{
@@ -48,7 +51,18 @@ fn fluid<L: Lattice, T: Real>() -> Fluid<L, T> {
         }
     }
     let b = f.add_body(motion(0));
-    let c = motion(0).center;
+    add_sphere(&mut f, b, motion(0).center, 3.0);
+    let steady = BodyMotion {
+        center: [8.0, 3.5, 11.0],
+        ..motion(6)
+    };
+    let s = f.add_body(steady);
+    add_sphere(&mut f, s, steady.center, 2.0);
+    f
+}
+
+fn add_sphere<L: Lattice, T: Real>(f: &mut Fluid<L, T>, b: u32, c: [f64; 3], r: f64) {
+    let g = f.grid();
     for z in 0..N {
         for y in 0..N {
             for x in 0..N {
@@ -58,13 +72,12 @@ fn fluid<L: Lattice, T: Real>() -> Fluid<L, T> {
                     d -= N as f64 * (d / N as f64).round();
                     d2 += d * d;
                 }
-                if d2 < 9.0 {
+                if d2 < r * r {
                     f.set_solid(g.idx(x, y, z), b);
                 }
             }
         }
     }
-    f
 }
 
 fn check<L: Lattice, T: Real>() {

@@ -51,6 +51,7 @@ pub(crate) struct Staging<'a> {
     planes: usize,
     /// Whether the populations staged are the gas component's ([`LinkAt::gas`]).
     gas: bool,
+
     /// Thread-summed time of the staged rows.
     busy: clock::Busy,
     /// Planes staged from their record ([`reuse_row`]).
@@ -250,6 +251,9 @@ impl<'a> Staging<'a> {
 pub(crate) struct Restaging<'a> {
     bodies: &'a [BodyMotion],
     planes: &'a [LinkPlane],
+    /// The motions the staging ran with, when known ([`Self::after`]): only the groups
+    /// of bodies whose motion changed since are rewritten.
+    staged: Option<&'a [BodyMotion]>,
     /// Thread-summed time of the restaged rows.
     busy: clock::Busy,
 }
@@ -259,8 +263,18 @@ impl<'a> Restaging<'a> {
         Self {
             bodies,
             planes,
+            staged: None,
             busy: clock::Busy::default(),
         }
+    }
+
+    /// The restaging after a staging that ran with the motions `staged`: the links of a
+    /// body whose motion did not change keep the values that staging wrote (the same
+    /// bits a restaging would give: the same operations on the same values). A body added
+    /// since counts as changed.
+    pub(crate) fn after(mut self, staged: &'a [BodyMotion]) -> Self {
+        self.staged = Some(staged);
+        self
     }
 
     /// Adds `ticks` ([`clock`]) to the restaging's busy time.
@@ -291,6 +305,12 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     let plane = &rs.planes[z];
     for g in plane.row(y) {
         let body = &rs.bodies[g.body as usize];
+        if let Some(then) = rs.staged.and_then(|s| s.get(g.body as usize)) {
+            if then == body {
+                // Written by the staging with this same motion.
+                continue;
+            }
+        }
         let links = &plane.links[g.start as usize..g.end as usize];
         // The same operations as `stage_row` with this motion.
         let wall = WallAt::new(body, g.node(), dims, false);
