@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::moving_wall::ladd_terms;
+use super::moving_wall::ladd_term;
 use super::{BodyMotion, FLUID};
 use crate::clock;
 use crate::grid::Grid;
@@ -314,9 +314,8 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
         let links = &plane.links[g.start as usize..g.end as usize];
         // The same operations as `stage_row` with this motion.
         let wall = WallAt::new(body, g.node(), dims, false);
-        let terms = wall.terms::<L>(g.rho);
         for l in links {
-            let v = wall.bounced(&terms, l.dir as usize, l.f_out);
+            let v = wall.bounced::<L>(g.rho, l.dir as usize, l.f_out);
             // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
             unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
         }
@@ -364,24 +363,16 @@ impl WallAt {
         }
     }
 
-    /// The moving-wall terms of every direction at the node's density `rho`
-    /// ([`ladd_terms`], all at once: the same bits as one link at a time); zero for a
-    /// body at rest, whose links take none.
+    /// The population that comes back along i to a node of density `rho`: f*_ī(x) =
+    /// `f_out`, plus the moving-wall term [`ladd_term`] for a moving body (none for a
+    /// body at rest). Worked out link by link from the constant tables: a group's terms
+    /// of all directions at once, kept in an array on the stack, cost more than they
+    /// saved once the AVX-512 build wrote them with masked stores that its loads of one
+    /// term could not be forwarded from (measured on Zen 5, session 28).
     #[inline(always)]
-    fn terms<L: Lattice>(&self, rho: f64) -> [f64; Q_MAX] {
+    fn bounced<L: Lattice>(&self, rho: f64, i: usize, f_out: f64) -> f64 {
         if self.moving {
-            ladd_terms::<L>(rho, self.velocity)
-        } else {
-            [0.0; Q_MAX]
-        }
-    }
-
-    /// The population that comes back along i: f*_ī(x) = `f_out`, plus the moving-wall
-    /// term `terms[i]` ([`Self::terms`]) for a moving body.
-    #[inline(always)]
-    fn bounced(&self, terms: &[f64; Q_MAX], i: usize, f_out: f64) -> f64 {
-        if self.moving {
-            f_out + terms[i]
+            f_out + ladd_term::<L>(i, rho, self.velocity)
         } else {
             f_out
         }
@@ -598,12 +589,11 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         last = (id, rho);
         let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
         let links = &mut rec.links[g.start as usize..g.end as usize];
-        let terms = wall.terms::<L>(rho);
         for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
             let i = l.dir as usize;
             l.f_out = column(L::OPP[i]);
             // SAFETY: as in `stage_row`.
-            *v = unsafe { bounce_link::<T>(pops, &wall, &terms, i, l.f_out, l.slot) };
+            *v = unsafe { bounce_link::<L, T>(pops, &wall, rho, i, l.f_out, l.slot) };
         }
         rec.groups[gi].rho = rho;
         let links = &rec.links[g.start as usize..g.end as usize];
@@ -662,7 +652,6 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         // The open group: its body, wall and first link.
         let mut b = FLUID;
         let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
-        let mut terms = [0.0; Q_MAX];
         let mut first = rec.links.len();
         while m != 0 {
             let i = m.trailing_zeros() as usize;
@@ -678,14 +667,13 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 }
                 b = owner_i;
                 wall = WallAt::new(&st.bodies[b as usize], node, dims, H::ACTIVE);
-                terms = wall.terms::<L>(rho);
                 first = rec.links.len();
             }
             let f_out = column(L::OPP[i]);
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             bounced[rec.links.len() - first] =
-                unsafe { bounce_link::<T>(pops, &wall, &terms, i, f_out, si as u32) };
+                unsafe { bounce_link::<L, T>(pops, &wall, rho, i, f_out, si as u32) };
             rec.links.push(Relink {
                 slot: si as u32,
                 dir: i as u32,
@@ -700,22 +688,22 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 }
 
 /// Writes the value that comes back along link i into its solid slot and returns it:
-/// f*_ī(x) = `f_out` plus the moving-wall term ([`WallAt::bounced`] with the wall's
-/// `terms`). The one place both [`stage_row`] and [`reuse_row`] form it, so that they
+/// f*_ī(x) = `f_out` plus the moving-wall term at the node's density `rho`
+/// ([`WallAt::bounced`]). The one place both [`stage_row`] and [`reuse_row`] form it, so that they
 /// give the same bits.
 ///
 /// # Safety
 /// Slot `slot` is written by this link alone and no other task reads it meanwhile.
 #[inline(always)]
-unsafe fn bounce_link<T: Real>(
+unsafe fn bounce_link<L: Lattice, T: Real>(
     pops: Pops<'_, T>,
     wall: &WallAt,
-    terms: &[f64; Q_MAX],
+    rho: f64,
     i: usize,
     f_out: f64,
     slot: u32,
 ) -> f64 {
-    let v = wall.bounced(terms, i, f_out);
+    let v = wall.bounced::<L>(rho, i, f_out);
     // SAFETY: by the caller.
     unsafe { pops.write(slot as usize, T::from_f64(v)) };
     v

@@ -12,19 +12,6 @@ pub(crate) fn ladd_term<L: Lattice>(i: usize, rho: f64, ub: [f64; 3]) -> f64 {
     k[i] * rho * dot_dynamic(L::EF[i], ub)
 }
 
-/// The moving-wall corrections of every direction for one wall velocity and density:
-/// `terms[i]` is [`ladd_term`]`(i, rho, ub)` with the same operations (the same bits),
-/// in one loop over the directions (unrolled, its zero components folded) instead of one
-/// table walk per link.
-#[inline(always)]
-pub(crate) fn ladd_terms<L: Lattice>(rho: f64, ub: [f64; 3]) -> [f64; Q_MAX] {
-    let mut t = [0.0; Q_MAX];
-    for (i, t) in t.iter_mut().enumerate().take(L::Q) {
-        *t = ladd_term::<L>(i, rho, ub);
-    }
-    t
-}
-
 /// 2 w_i / c_s² per direction (a multiplication in the staging's per-link work instead
 /// of a division).
 const fn ladd_factors<L: Lattice>() -> [f64; Q_MAX] {
