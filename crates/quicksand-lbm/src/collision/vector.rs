@@ -465,8 +465,11 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     // SAFETY: by the caller, who checks the reads' ranges once per row (`ranges_in`).
     unsafe {
         if T::BYTES == 4 {
-            // AVX2 on either vector ISA (every AVX-512 CPU has it).
-            chunk_f32::<L, T, FORCING, D>(io)
+            if isa == Isa::Avx512 {
+                chunk_f32_avx512::<L, T, FORCING, D>(io)
+            } else {
+                chunk_f32::<L, T, FORCING, D>(io)
+            }
         } else if isa == Isa::Avx512 {
             chunk_avx512::<L, T, FORCING, D>(io)
         } else {
@@ -492,7 +495,7 @@ pub(crate) fn ranges_in(mut starts: impl Iterator<Item = usize>, len: usize) -> 
 
 /// The density Σ_i f_i of [`LANES`] consecutive nodes whose population i starts at
 /// `src[at[i]]`, summed in direction order from 0.0 as the portable ψ pass does (the same
-/// bits), in AVX2 registers (on AVX-512 CPUs too): the ψ pass's chunks.
+/// bits), in AVX-512 or AVX2 registers: the ψ pass's chunks.
 ///
 /// # Safety
 /// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
@@ -505,8 +508,38 @@ pub(crate) unsafe fn chunk_density<L: Lattice, T: Real>(
 ) -> [f64; LANES] {
     debug_assert_ne!(isa, Isa::Portable);
     assert!(at[..L::Q].iter().all(|&a| a + LANES <= src.len()));
-    // SAFETY: AVX2 (by the caller: every vector ISA here has it); in bounds (checked).
-    unsafe { density_avx2::<L, T>(src, at) }
+    // SAFETY: the ISA's instructions (by the caller: AVX-512F and VL, or AVX2, which
+    // every vector ISA here has); in bounds (checked).
+    unsafe {
+        if isa == Isa::Avx512 {
+            density_avx512::<L, T>(src, at)
+        } else {
+            density_avx2::<L, T>(src, at)
+        }
+    }
+}
+
+/// [`chunk_density`]'s body with AVX-512: the eight lanes in one register (the same
+/// additions lane by lane as [`density_avx2`]'s two halves).
+///
+/// # Safety
+/// As [`chunk_density`], with the ranges in bounds; AVX-512F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn density_avx512<L: Lattice, T: Real>(
+    src: Pops<'_, T>,
+    at: &[usize; Q_MAX],
+) -> [f64; LANES] {
+    // SAFETY: AVX-512F and VL (this function's features); in bounds, by the caller.
+    unsafe {
+        let mut acc = __m512d::splat(0.0);
+        unrolled!(i in 0..L::Q => {
+            acc = acc.add(__m512d::load(src.ptr().add(at[i])));
+        });
+        let mut out = [0.0; LANES];
+        acc.spill(&mut out);
+        out
+    }
 }
 
 /// [`chunk_density`]'s body.
@@ -695,10 +728,10 @@ unsafe fn sc_forces<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize, const
     force
 }
 
-/// [`chunk`] for f32 populations, with AVX2 (on AVX-512 CPUs too): the eight lanes'
-/// populations are loaded, relaxed and stored as one `__m256`, in f32 arithmetic; ρ, j,
-/// the forces and the other per-node terms are formed in f64, four lanes at a time
-/// ([`terms`]), and rounded to f32 for the relaxation (SPEC §1: accumulations in f64;
+/// [`chunk`] for f32 populations, with AVX2 (AVX-512 CPUs: [`chunk_f32_avx512`]): the
+/// eight lanes' populations are loaded, relaxed and stored as one `__m256`, in f32
+/// arithmetic; ρ, j, the forces and the other per-node terms are formed in f64, four
+/// lanes at a time ([`terms`]), and rounded to f32 for the relaxation (SPEC §1: accumulations in f64;
 /// `node::collide`'s f32 path, operation for operation).
 ///
 /// # Safety
@@ -713,22 +746,31 @@ unsafe fn chunk_f32<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usiz
     // SAFETY: AVX2 (this function's feature); the slots and ranges by the caller.
     unsafe {
         let force = sc_forces::<__m256d, L, T, D, 2>(&io, 0);
-        let lane = |l: u8| lane_mask(io.mask, l) as i32;
-        let mut grids = InGrids {
-            io: &io,
-            full: io.mask == 0xff,
-            mask: _mm256_set_epi32(
-                lane(7),
-                lane(6),
-                lane(5),
-                lane(4),
-                lane(3),
-                lane(2),
-                lane(1),
-                lane(0),
-            ),
-        };
+        let mut grids = InGrids::new(&io);
         collide_f32::<L, FORCING, _>(&mut grids, force, io.accel, io.rates, &mut m);
+    }
+    m
+}
+
+/// [`chunk_f32`] with AVX-512: the f64 terms of the eight lanes in one `__m512d` instead
+/// of two `__m256d` halves ([`collide_f32_wide`]); the f32 relaxation as in
+/// [`chunk_f32`]. The same operations lane by lane, so the same bits.
+///
+/// # Safety
+/// As [`chunk`] with `T` = f32; AVX-512F and VL.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn chunk_f32_avx512<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -> usize>(
+    io: ChunkIo<'_, '_, T, D>,
+) -> ChunkMoments {
+    debug_assert_eq!(T::BYTES, 4);
+    let mut m = ChunkMoments::zero();
+    // SAFETY: AVX-512F and VL (this function's features); the slots and ranges by the
+    // caller.
+    unsafe {
+        let [force] = sc_forces::<__m512d, L, T, D, 1>(&io, 0);
+        let mut grids = InGrids::new(&io);
+        collide_f32_wide::<L, FORCING, _>(&mut grids, force, io.accel, io.rates, &mut m);
     }
     m
 }
@@ -782,6 +824,25 @@ impl F32Slots for [__m256; Q_MAX] {
     }
 }
 
+/// f32 populations of eight lanes read as one f64 vector of the eight (AVX-512).
+#[cfg(target_arch = "x86_64")]
+trait F32Wide: Slots<__m256> {
+    /// Population i of the eight lanes, in f64.
+    ///
+    /// # Safety
+    /// As [`Slots::get`]; AVX-512F.
+    unsafe fn wide(&self, i: usize) -> __m512d;
+}
+
+#[cfg(target_arch = "x86_64")]
+impl F32Wide for [__m256; Q_MAX] {
+    #[inline(always)]
+    unsafe fn wide(&self, i: usize) -> __m512d {
+        // SAFETY: AVX-512F, by the caller.
+        unsafe { _mm512_cvtps_pd(self[i]) }
+    }
+}
+
 /// [`chunk_f32`]'s populations in the grids: each is loaded where the collision uses it
 /// (its f64 halves for the moments, then the f32 vector for the relaxation, from L1) and
 /// stored as soon as it is relaxed, so that the fifteen of D3Q15 need not all be held at
@@ -792,6 +853,48 @@ struct InGrids<'c, 'a, 'b, T, D> {
     io: &'c ChunkIo<'a, 'b, T, D>,
     full: bool,
     mask: __m256i,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<'c, 'a, 'b, T: Real, D: Fn(usize) -> usize> InGrids<'c, 'a, 'b, T, D> {
+    /// The grids of chunk `io`, storing the lanes of its mask.
+    ///
+    /// # Safety
+    /// AVX.
+    #[inline(always)]
+    unsafe fn new(io: &'c ChunkIo<'a, 'b, T, D>) -> Self {
+        let lane = |l: u8| lane_mask(io.mask, l) as i32;
+        Self {
+            io,
+            full: io.mask == 0xff,
+            // SAFETY: AVX, by the caller.
+            mask: unsafe {
+                _mm256_set_epi32(
+                    lane(7),
+                    lane(6),
+                    lane(5),
+                    lane(4),
+                    lane(3),
+                    lane(2),
+                    lane(1),
+                    lane(0),
+                )
+            },
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<T: Real, D: Fn(usize) -> usize> F32Wide for InGrids<'_, '_, '_, T, D> {
+    #[inline(always)]
+    unsafe fn wide(&self, i: usize) -> __m512d {
+        // SAFETY: as `get`; AVX-512F, by the caller.
+        unsafe {
+            let s = self.io.src.ptr().add(self.io.src_at[i]);
+            _mm_prefetch::<_MM_HINT_T0>(s.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
+            __m512d::load(s)
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -877,6 +980,42 @@ unsafe fn collide_f32<L: Lattice, const FORCING: u8, S: F32Slots>(
             du2: join(lo.du2, hi.du2),
             uu: join(lo.uu, hi.uu),
             uf: join(lo.uf, hi.uf),
+        };
+        relax::<__m256, L, FORCING>(v, &t, r);
+    }
+}
+
+/// [`collide_f32`] with the f64 terms of all eight lanes in one AVX-512 vector.
+///
+/// # Safety
+/// AVX-512F and VL.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn collide_f32_wide<L: Lattice, const FORCING: u8, S: F32Wide>(
+    v: &mut S,
+    force: [__m512d; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    m: &mut ChunkMoments,
+) {
+    // SAFETY: AVX-512F and VL, by the caller.
+    unsafe {
+        let (t, u) = terms::<__m512d, L, FORCING>(|i| v.wide(i), force, accel, r);
+        t.rho.spill(&mut m.rho);
+        for c in 0..3 {
+            u[c].spill(&mut m.u[c]);
+        }
+        // Rounded to nearest, as the AVX2 halves' `_mm256_cvtpd_ps`.
+        let n = |a: __m512d| _mm512_cvtpd_ps(a);
+        let t = Terms {
+            rho: n(t.rho),
+            ueq: t.ueq.map(n),
+            fo: t.fo.map(n),
+            vv: t.vv.map(n),
+            du: t.du.map(n),
+            du2: n(t.du2),
+            uu: n(t.uu),
+            uf: n(t.uf),
         };
         relax::<__m256, L, FORCING>(v, &t, r);
     }
@@ -1197,6 +1336,35 @@ unsafe fn collide_avx2_f32<L: Lattice, const FORCING: u8>(
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx512f,avx512vl")]
+unsafe fn collide_avx512_f32<L: Lattice, const FORCING: u8>(
+    f: &mut Chunk<LANES>,
+    force: &[[f64; LANES]; 3],
+    accel: [f64; 3],
+    r: &Rates,
+    rho_out: &mut [f64; LANES],
+    u_out: &mut [[f64; LANES]; 3],
+) {
+    // SAFETY: AVX-512F and VL (this function's features); every row holds LANES values.
+    unsafe {
+        let mut v = [_mm256_setzero_ps(); Q_MAX];
+        for i in 0..L::Q {
+            v[i] = _mm256_loadu_ps(f[i].map(|x| x as f32).as_ptr());
+        }
+        let fr = [0, 1, 2].map(|c| _mm512_loadu_pd(force[c].as_ptr()));
+        let mut m = ChunkMoments::zero();
+        collide_f32_wide::<L, FORCING, _>(&mut v, fr, accel, r, &mut m);
+        for i in 0..L::Q {
+            let mut x = [0.0f32; LANES];
+            _mm256_storeu_ps(x.as_mut_ptr(), v[i]);
+            f[i] = x.map(f64::from);
+        }
+        *rho_out = m.rho;
+        *u_out = m.u;
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
     use crate::collision::Collision;
@@ -1244,10 +1412,12 @@ mod tests {
             crate::collision::node::collide::<L, FORCING, LANES, T>(
                 &mut a, &force, accel, &rates, &mut ra, &mut ua,
             );
-            // SAFETY: called only with an instruction set the CPU has (f32: every
-            // vector ISA runs the AVX2 kernel, as `chunk` does).
+            // SAFETY: called only with an instruction set the CPU has.
             unsafe {
                 match isa {
+                    Isa::Avx512 if T::BYTES == 4 => collide_avx512_f32::<L, FORCING>(
+                        &mut b, &force, accel, &rates, &mut rb, &mut ub,
+                    ),
                     _ if T::BYTES == 4 => collide_avx2_f32::<L, FORCING>(
                         &mut b, &force, accel, &rates, &mut rb, &mut ub,
                     ),
