@@ -61,9 +61,17 @@ def main():
     p.add_argument("--n", type=int, default=100)
     p.add_argument("--steps", type=int, default=100)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--lattice", choices=("d3q15", "d3q19"), action="append",
+                   help="only these lattices (default both)")
+    p.add_argument("--precision", choices=("float64", "float32"), action="append",
+                   help="only these precisions (default both)")
     a = p.parse_args()
     for q in (15, 19):
+        if a.lattice and f"d3q{q}" not in a.lattice:
+            continue
         for dtype in ("float64", "float32"):
+            if a.precision and dtype not in a.precision:
+                continue
             for nt in (False, True):
                 mlups = bench(q, dtype, a.n, a.steps, a.threads, nt)
                 print(json.dumps({"code": "lbmpy 1.3.7", "lattice": f"d3q{q}", "precision": dtype,

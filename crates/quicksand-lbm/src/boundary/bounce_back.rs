@@ -689,8 +689,8 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 
 /// Writes the value that comes back along link i into its solid slot and returns it:
 /// f*_ī(x) = `f_out` plus the moving-wall term at the node's density `rho`
-/// ([`WallAt::bounced`]). The one place both [`stage_row`] and [`reuse_row`] form it, so that they
-/// give the same bits.
+/// ([`WallAt::bounced`]). The one place both [`stage_row`] and [`reuse_row`] form it, so
+/// that they give the same bits.
 ///
 /// # Safety
 /// Slot `slot` is written by this link alone and no other task reads it meanwhile.

@@ -731,8 +731,8 @@ unsafe fn sc_forces<V: Vector, L: Lattice, T: Real, D: Fn(usize) -> usize, const
 /// [`chunk`] for f32 populations, with AVX2 (AVX-512 CPUs: [`chunk_f32_avx512`]): the
 /// eight lanes' populations are loaded, relaxed and stored as one `__m256`, in f32
 /// arithmetic; ρ, j, the forces and the other per-node terms are formed in f64, four
-/// lanes at a time ([`terms`]), and rounded to f32 for the relaxation (SPEC §1: accumulations in f64;
-/// `node::collide`'s f32 path, operation for operation).
+/// lanes at a time ([`terms`]), and rounded to f32 for the relaxation (SPEC §1:
+/// accumulations in f64; `node::collide`'s f32 path, operation for operation).
 ///
 /// # Safety
 /// As [`chunk`] with `T` = f32; AVX2.
