@@ -575,6 +575,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         }
         if self.gas.is_some() {
             let planes = self.stage_two(hook);
+            self.staged_bodies.clone_from(&self.bodies);
             self.restage = false;
             return planes;
         }

@@ -141,13 +141,24 @@ fn moving_fluid() -> Fluid<D3Q19, f64> {
     fl.init_with(|x, y, z| (init(x, y, z).0, [0.003, 0.0, 0.0]));
     fl.init_gas_with(|x, y, z| (init(x, y, z).1, [0.003, 0.0, 0.0]));
     let b = fl.add_body(motion(0));
+    // A second sphere whose motion never changes: the restaging skips its links.
+    let s = fl.add_body(STEADY);
     for id in 0..grid.n() {
         if in_sphere(grid.coords(id), motion(0).center, 3.0) {
             fl.set_solid(id, b);
+        } else if in_sphere(grid.coords(id), STEADY.center, 2.0) {
+            fl.set_solid(id, s);
         }
     }
     fl
 }
+
+/// The second sphere's motion (clear of the first sphere and of the bubble).
+const STEADY: BodyMotion = BodyMotion {
+    velocity: [0.004, 0.002, -0.003],
+    omega: [0.0, 0.004, 0.0],
+    center: [3.0, 3.0, 13.0],
+};
 
 fn motion(k: usize) -> BodyMotion {
     let s = 1.0 + k as f64;
@@ -165,7 +176,9 @@ fn motion(k: usize) -> BodyMotion {
 /// fluid staged with the new motion from the start, to round-off. (The forces may differ:
 /// ψ_w and ρ_g keep the densities of the prepare, as the single-component ψ does, so the
 /// populations are not compared bit for bit as `restage_bit_identical.rs` does without
-/// Shan–Chen.) Without the restaging the masses differ by the Ladd term's change.
+/// Shan–Chen.) Without the restaging the masses differ by the Ladd term's change. The
+/// second sphere's motion does not change: its links keep the staging's values (the
+/// restaging skips them), which must equal a fresh staging's for the masses to agree.
 #[test]
 fn a_moving_body_restages_both_components() {
     let mut a = moving_fluid();

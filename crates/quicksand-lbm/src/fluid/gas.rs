@@ -11,7 +11,8 @@
 //!   gas's), then computes ρ_w, ψ_w and ρ_g from plain pulls (the solid slots hold the
 //!   bounced values); the solids take the neutral values of both potentials
 //!   ([`stream_collide::psi_virtual_walls`]);
-//! - the step restages both record lists row by row when a body's motion changed, then
+//! - the step restages both record lists row by row when a body's motion changed (the
+//!   links of that body only), then
 //!   collides each row with the two-component row kernel ([`binary::RowScratch`]), then
 //!   applies the top face to both ([`binary::top_face`]).
 //!
@@ -207,9 +208,11 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         let n = grid.n();
         let kernel = self.params.gas_kernel().expect("gas parameters");
         let gas = self.gas.as_mut().expect("a fluid with gas");
+        // Only the links of bodies whose motion changed since the staging (both
+        // components were staged with the same motions).
         let rs = [
-            Restaging::new(&self.bodies, &self.staged_links),
-            Restaging::new(&self.bodies, &gas.staged_links),
+            Restaging::new(&self.bodies, &self.staged_links).after(&self.staged_bodies),
+            Restaging::new(&self.bodies, &gas.staged_links).after(&self.staged_bodies),
         ];
         let src = [Pops::new(&mut self.f), Pops::new(&mut gas.f)];
         let dst = [
