@@ -573,12 +573,18 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
                 self.invalidate_plane(z);
             }
         }
-        if self.gas.is_some() {
-            let planes = self.stage_two(hook);
-            self.staged_bodies.clone_from(&self.bodies);
-            self.restage = false;
-            return planes;
-        }
+        let planes = if self.gas.is_some() {
+            self.stage_two(hook)
+        } else {
+            self.stage_one(hook)
+        };
+        self.staged_bodies.clone_from(&self.bodies);
+        self.restage = false;
+        planes
+    }
+
+    /// [`Self::stage_and_psi`] of a fluid without gas.
+    fn stage_one<H: LinkHook<L, T>>(&mut self, hook: &H) -> Vec<H::Plane> {
         let staging = Staging::new(
             &self.links,
             &self.bodies,
@@ -610,8 +616,6 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         };
         self.staging_busy_s += staging.busy_s();
         book_planes(&mut self.planes_staged, self.grid.nz, &staging);
-        self.staged_bodies.clone_from(&self.bodies);
-        self.restage = false;
         planes
     }
 

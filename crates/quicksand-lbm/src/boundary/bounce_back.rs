@@ -251,9 +251,9 @@ impl<'a> Staging<'a> {
 pub(crate) struct Restaging<'a> {
     bodies: &'a [BodyMotion],
     planes: &'a [LinkPlane],
-    /// The motions the staging ran with, when known ([`Self::after`]): only the groups
-    /// of bodies whose motion changed since are rewritten.
-    staged: Option<&'a [BodyMotion]>,
+    /// Per body, whether its motion is the one the staging ran with ([`Self::after`]):
+    /// those bodies' groups are not rewritten. Empty when unknown (all rewritten).
+    unchanged: Vec<bool>,
     /// Thread-summed time of the restaged rows.
     busy: clock::Busy,
 }
@@ -263,7 +263,7 @@ impl<'a> Restaging<'a> {
         Self {
             bodies,
             planes,
-            staged: None,
+            unchanged: Vec::new(),
             busy: clock::Busy::default(),
         }
     }
@@ -272,8 +272,10 @@ impl<'a> Restaging<'a> {
     /// body whose motion did not change keep the values that staging wrote (the same
     /// bits a restaging would give: the same operations on the same values). A body added
     /// since counts as changed.
-    pub(crate) fn after(mut self, staged: &'a [BodyMotion]) -> Self {
-        self.staged = Some(staged);
+    pub(crate) fn after(mut self, staged: &[BodyMotion]) -> Self {
+        self.unchanged = (self.bodies.iter().enumerate())
+            .map(|(b, m)| staged.get(b) == Some(m))
+            .collect();
         self
     }
 
@@ -304,13 +306,11 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
     let plane = &rs.planes[z];
     for g in plane.row(y) {
-        let body = &rs.bodies[g.body as usize];
-        if let Some(then) = rs.staged.and_then(|s| s.get(g.body as usize)) {
-            if then == body {
-                // Written by the staging with this same motion.
-                continue;
-            }
+        if rs.unchanged.get(g.body as usize) == Some(&true) {
+            // Written by the staging with this same motion.
+            continue;
         }
+        let body = &rs.bodies[g.body as usize];
         let links = &plane.links[g.start as usize..g.end as usize];
         // The same operations as `stage_row` with this motion.
         let wall = WallAt::new(body, g.node(), dims, false);

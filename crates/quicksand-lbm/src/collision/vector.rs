@@ -1301,6 +1301,39 @@ unsafe fn collide_avx2<L: Lattice, const FORCING: u8>(
     unsafe { collide_with::<__m256d, L, FORCING>(f, force, accel, r, rho_out, u_out) }
 }
 
+/// The 8-lane chunk `f` as f32 vectors (the f32 test entries' input).
+///
+/// # Safety
+/// AVX.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[inline(always)]
+unsafe fn f32_lanes<L: Lattice>(f: &Chunk<LANES>) -> [__m256; Q_MAX] {
+    // SAFETY: AVX, by the caller; every row holds LANES values.
+    unsafe {
+        let mut v = [_mm256_setzero_ps(); Q_MAX];
+        for i in 0..L::Q {
+            v[i] = _mm256_loadu_ps(f[i].map(|x| x as f32).as_ptr());
+        }
+        v
+    }
+}
+
+/// Writes the f32 vectors `v` back into the chunk `f` as f64 (the f32 test entries'
+/// output).
+///
+/// # Safety
+/// AVX.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[inline(always)]
+unsafe fn store_f32_lanes<L: Lattice>(v: &[__m256; Q_MAX], f: &mut Chunk<LANES>) {
+    for i in 0..L::Q {
+        let mut x = [0.0f32; LANES];
+        // SAFETY: AVX, by the caller; `x` holds LANES values.
+        unsafe { _mm256_storeu_ps(x.as_mut_ptr(), v[i]) };
+        f[i] = x.map(f64::from);
+    }
+}
+
 /// [`collide_f32`] on the 8-lane chunk `f` of f32 values (the unit test's entry), as
 /// [`super::node::collide`] with `W = 8` and `T = f32`.
 ///
@@ -1318,23 +1351,20 @@ unsafe fn collide_avx2_f32<L: Lattice, const FORCING: u8>(
 ) {
     // SAFETY: AVX2 (this function's feature); every row holds LANES values.
     unsafe {
-        let mut v = [_mm256_setzero_ps(); Q_MAX];
-        for i in 0..L::Q {
-            v[i] = _mm256_loadu_ps(f[i].map(|x| x as f32).as_ptr());
-        }
+        let mut v = f32_lanes::<L>(f);
         let fr = [0, 4].map(|l0| [0, 1, 2].map(|c| _mm256_loadu_pd(force[c][l0..].as_ptr())));
         let mut m = ChunkMoments::zero();
         collide_f32::<L, FORCING, _>(&mut v, fr, accel, r, &mut m);
-        for i in 0..L::Q {
-            let mut x = [0.0f32; LANES];
-            _mm256_storeu_ps(x.as_mut_ptr(), v[i]);
-            f[i] = x.map(f64::from);
-        }
+        store_f32_lanes::<L>(&v, f);
         *rho_out = m.rho;
         *u_out = m.u;
     }
 }
 
+/// [`collide_f32_wide`] on the 8-lane chunk `f` of f32 values (the unit test's entry).
+///
+/// # Safety
+/// AVX-512F and VL.
 #[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx512f,avx512vl")]
 unsafe fn collide_avx512_f32<L: Lattice, const FORCING: u8>(
@@ -1347,18 +1377,11 @@ unsafe fn collide_avx512_f32<L: Lattice, const FORCING: u8>(
 ) {
     // SAFETY: AVX-512F and VL (this function's features); every row holds LANES values.
     unsafe {
-        let mut v = [_mm256_setzero_ps(); Q_MAX];
-        for i in 0..L::Q {
-            v[i] = _mm256_loadu_ps(f[i].map(|x| x as f32).as_ptr());
-        }
+        let mut v = f32_lanes::<L>(f);
         let fr = [0, 1, 2].map(|c| _mm512_loadu_pd(force[c].as_ptr()));
         let mut m = ChunkMoments::zero();
         collide_f32_wide::<L, FORCING, _>(&mut v, fr, accel, r, &mut m);
-        for i in 0..L::Q {
-            let mut x = [0.0f32; LANES];
-            _mm256_storeu_ps(x.as_mut_ptr(), v[i]);
-            f[i] = x.map(f64::from);
-        }
+        store_f32_lanes::<L>(&v, f);
         *rho_out = m.rho;
         *u_out = m.u;
     }
