@@ -211,17 +211,22 @@ fn report_links<L: Lattice, T: Real>(r: &mut Report, split: &Split, sys: &Couple
         .fluid
         .staged_links()
         .iter()
-        .map(|p| p.links().len())
+        .map(|p| p.links().count())
         .sum();
     let threads = rayon::current_num_threads() as f64;
     // Since the run's start (its set-up's stagings included).
     let (staged, reused) = sys.fluid.link_planes_staged();
+    let rows = (sys.fluid.grid().ny as u64 * reused).max(1);
     r.metric("links", links as u64)
         .metric(
             "staging_ns_per_link",
             split.bounce_back * 1e6 * threads / links.max(1) as f64,
         )
-        .metric("planes_reusing_links", reused as f64 / staged.max(1) as f64);
+        .metric("planes_reusing_links", reused as f64 / staged.max(1) as f64)
+        .metric(
+            "reused_planes_rows_redecoded",
+            sys.fluid.link_rows_redecoded() as f64 / rows as f64,
+        );
 }
 
 /// Both benchmarks' pore liquid: the Shan–Chen liquid at rest at density `rho_l` (lattice)

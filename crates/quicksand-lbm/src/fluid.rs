@@ -162,8 +162,9 @@ pub struct Fluid<L: Lattice, T: Real> {
     restage: bool,
     /// Thread-summed time spent staging the bounce-back, s (cumulative).
     staging_busy_s: f64,
-    /// Plane stagings so far, and those of them that reused the plane's record.
-    planes_staged: [u64; 2],
+    /// Plane stagings so far, those of them that reused the plane's record, and the rows
+    /// of those decoded afresh.
+    planes_staged: [u64; 3],
     /// Density Σ f* of each fluid node next to a solid, from the last staging.
     near_rho: Vec<f64>,
     /// The links of the last staging, plane by plane, for the step's restaging (and
@@ -226,7 +227,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             prepared: false,
             restage: false,
             staging_busy_s: 0.0,
-            planes_staged: [0; 2],
+            planes_staged: [0; 3],
             near_rho: vec![0.0; n],
             staged_links: vec![LinkPlane::default(); grid.nz],
             staged_bodies: Vec::new(),
@@ -468,11 +469,26 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         (self.planes_staged[0], self.planes_staged[1])
     }
 
+    /// How many rows the plane stagings that reused their record decoded afresh: rows
+    /// with a node whose flags changed since the last staging (the plane's other rows
+    /// are taken from the record).
+    pub fn link_rows_redecoded(&self) -> u64 {
+        self.planes_staged[2]
+    }
+
     /// Marks the link records of plane `z` (the water's and the gas's) as stale.
     fn invalidate_plane(&mut self, z: usize) {
         self.staged_links[z].invalidate();
         if let Some(gas) = self.gas.as_mut() {
             gas.staged_links[z].invalidate();
+        }
+    }
+
+    /// Marks the link records of row (y, z) (the water's and the gas's) as stale.
+    fn invalidate_row(&mut self, y: usize, z: usize) {
+        self.staged_links[z].invalidate_row(y);
+        if let Some(gas) = self.gas.as_mut() {
+            gas.staged_links[z].invalidate_row(y);
         }
     }
 
@@ -515,7 +531,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         rows.dedup();
         for r in rows {
             self.refresh_row(r % g.ny, r / g.ny);
-            self.invalidate_plane(r / g.ny);
+            self.invalidate_row(r % g.ny, r / g.ny);
         }
         self.changed = changed;
         self.changed.clear();
@@ -740,7 +756,8 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 }
 
 /// Books a finished staging's `nz` planes into [`Fluid::link_planes_staged`]'s counts.
-pub(crate) fn book_planes(counts: &mut [u64; 2], nz: usize, st: &Staging<'_>) {
+pub(crate) fn book_planes(counts: &mut [u64; 3], nz: usize, st: &Staging<'_>) {
     counts[0] += nz as u64;
     counts[1] += st.reused_planes();
+    counts[2] += st.redecoded_rows();
 }

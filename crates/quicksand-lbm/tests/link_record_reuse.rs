@@ -1,13 +1,14 @@
 //! Invariant: a staging that takes a plane's bounce-back links from the last staging's
-//! record (`Fluid::set_link_record_reuse`, the default: planes whose nodes' flags did not
+//! record (`Fluid::set_link_record_reuse`, the default: rows whose nodes' flags did not
 //! change) writes the bits a staging that decodes every plane's link masks and owners
-//! afresh writes. Two identical fluids, one reusing and one not: a floor (body 0), a
-//! static sphere (body 2) and a translating, spinning sphere (body 1) that moves by 0.4
+//! afresh writes. Two identical fluids, one reusing and one not: a floor and a rod (body
+//! 0), a static sphere (body 2) and a translating, spinning sphere (body 1) that moves by 0.4
 //! node per step — nodes turn solid, turn fluid again (refilled at rest, ρ = 1) and pass
 //! from one owner to the other, in the planes it spans only — while its motion changes
 //! between each prepare and its step (so the step restages from the record). After every
 //! step both fluids' populations (and the gas's) are identical, and the reusing fluid
-//! reused some planes and staged others afresh (both paths ran). Without Shan–Chen (the
+//! reused some planes, staged others afresh and, in planes it reused, decoded the rows
+//! the sphere's moves touched afresh (all three paths ran). Without Shan–Chen (the
 //! standalone staging), with it (the staging fused with the ψ pass) and with gas.
 
 use quicksand_lbm::boundary::{BodyMotion, FLUID};
@@ -31,6 +32,13 @@ fn motion(k: usize) -> BodyMotion {
     }
 }
 
+/// A static rod of the wall (body 0) along x at y = 1, z = 6: its planes have links in
+/// rows the sphere never reaches, so a staging reuses their rows while it decodes the
+/// sphere's rows afresh.
+fn on_rod(p: [usize; 3]) -> bool {
+    p[1] == 1 && p[2] == 6
+}
+
 fn inside(p: [usize; 3], c: [f64; 3], r: f64) -> bool {
     let mut d2 = 0.0;
     for (a, q) in p.into_iter().enumerate() {
@@ -49,7 +57,7 @@ fn place<L: Lattice, T: Real>(f: &mut Fluid<L, T>, k: usize) {
     let c = center(k);
     for id in 0..g.n() {
         let p = g.coords(id);
-        if p[2] == 0 {
+        if p[2] == 0 || on_rod(p) {
             continue;
         }
         let was = f.owner()[id];
@@ -95,6 +103,7 @@ fn fluid<L: Lattice, T: Real>(shan_chen: Option<ShanChen>, reuse: bool) -> Fluid
         for y in 0..N {
             f.set_solid(g.idx(x, y, 0), 0);
         }
+        f.set_solid(g.idx(x, 1, 6), 0);
     }
     assert_eq!(f.add_body(motion(0)), 1);
     assert_eq!(
@@ -146,13 +155,14 @@ fn check<L: Lattice, T: Real>(shan_chen: Option<ShanChen>, what: &str) {
         }
     }
     let (staged, reused) = a.link_planes_staged();
+    let rows = a.link_rows_redecoded();
     println!(
-        "{} {what}: populations identical after 6 steps; {reused} of {staged} plane stagings reused",
+        "{} {what}: populations identical after 6 steps; {reused} of {staged} plane stagings reused, {rows} of their rows decoded afresh",
         L::NAME
     );
     assert!(
-        reused > 0 && reused < staged,
-        "{} {what}: {reused} of {staged} plane stagings reused (both paths must run)",
+        reused > 0 && reused < staged && rows > 0,
+        "{} {what}: {reused} of {staged} plane stagings reused, {rows} rows decoded afresh (all three paths must run)",
         L::NAME
     );
     assert_eq!(b.link_planes_staged().1, 0, "{what}: reuse was off");

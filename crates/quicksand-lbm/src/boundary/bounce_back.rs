@@ -56,6 +56,8 @@ pub(crate) struct Staging<'a> {
     busy: clock::Busy,
     /// Planes staged from their record ([`reuse_row`]).
     reused: AtomicU64,
+    /// Rows of those planes decoded afresh (their record was stale).
+    redecoded: AtomicU64,
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
@@ -128,29 +130,39 @@ impl NodeLinks {
 
 /// The links of one plane z as staged, row by row: nodes in index order, each node's
 /// links by ascending direction, grouped by node and body ([`NodeLinks`]).
+///
+/// A row's groups (and their links) are contiguous; the rows need not be in order: a
+/// row decoded afresh in a plane otherwise reused appends its groups and links at the
+/// end, and its old ones stay unreferenced (`dead`) until the plane is decoded whole.
 #[derive(Debug, Default, Clone)]
 pub struct LinkPlane {
     groups: Vec<NodeLinks>,
     links: Vec<Relink>,
     /// Per row y: the range of its groups in `groups` (set for the rows staged).
     rows: Vec<(u32, u32)>,
-    /// Whether the groups and links (nodes, bodies, directions, slots) still match the
-    /// link masks and owners: the next staging then reuses them ([`reuse_row`]) instead
-    /// of decoding the masks again. The fluid clears it for every plane with a node
-    /// whose flags it refreshed (`Fluid::refresh_flags`).
+    /// Whether the record's rows, but those marked `stale`, still match the link masks
+    /// and owners (nodes, bodies, directions, slots): the next staging then reuses them
+    /// ([`reuse_row`]) instead of decoding the masks again. Cleared for the whole plane
+    /// by [`Self::invalidate`].
     current: bool,
+    /// Per row y: whether a node of the row had its flags refreshed since the row was
+    /// staged (`Fluid::refresh_flags`, [`Self::invalidate_row`]): the next staging
+    /// decodes that row afresh.
+    stale: Vec<bool>,
+    /// Links in `links` that no row refers to any more.
+    dead: usize,
 }
 
 impl LinkPlane {
-    /// The plane's links in staging order.
-    pub fn links(&self) -> &[Relink] {
-        &self.links
+    /// The plane's links, row by row in staging order.
+    pub fn links(&self) -> impl Iterator<Item = &Relink> {
+        self.groups().flat_map(|(_, links)| links)
     }
 
-    /// The plane's groups in staging order, each with its links.
+    /// The plane's groups, row by row in staging order, each with its links.
     pub fn groups(&self) -> impl Iterator<Item = (&NodeLinks, &[Relink])> {
-        self.groups
-            .iter()
+        (0..self.rows.len())
+            .flat_map(|y| self.row(y))
             .map(|g| (g, &self.links[g.start as usize..g.end as usize]))
     }
 
@@ -158,6 +170,29 @@ impl LinkPlane {
     /// and owners afresh.
     pub(crate) fn invalidate(&mut self) {
         self.current = false;
+    }
+
+    /// Marks row `y`'s record as stale: the next staging decodes that row afresh and
+    /// reuses the plane's other rows. Its links stop counting as the plane's
+    /// ([`Self::links`]) at once: a row that no longer has a node next to a solid is
+    /// not staged again.
+    pub(crate) fn invalidate_row(&mut self, y: usize) {
+        if !self.current || self.stale.get(y) != Some(&false) {
+            return;
+        }
+        self.stale[y] = true;
+        let (a, b) = self.rows[y];
+        if a < b {
+            let start = self.groups[a as usize].start as usize;
+            self.dead += self.groups[b as usize - 1].end as usize - start;
+        }
+        self.rows[y] = (a, a);
+    }
+
+    /// Whether row `y` of a record being reused must be decoded afresh.
+    #[inline(always)]
+    fn is_stale(&self, y: usize) -> bool {
+        self.stale[y]
     }
 
     /// The groups recorded for row `y`.
@@ -186,6 +221,7 @@ impl<'a> Staging<'a> {
             gas: false,
             busy: clock::Busy::default(),
             reused: AtomicU64::new(0),
+            redecoded: AtomicU64::new(0),
             _life: std::marker::PhantomData,
         }
     }
@@ -202,12 +238,18 @@ impl<'a> Staging<'a> {
     ///
     /// # Safety
     /// Only the task that stages plane z calls this or stages rows of plane z.
+    ///
+    /// A reused record whose unreferenced links (left by its rows decoded afresh,
+    /// [`LinkPlane::invalidate_row`]) outnumber the referenced ones twice is decoded
+    /// whole instead, which compacts it: a record holds at most three times the plane's
+    /// links, and a plane re-decoded whole costs about 1.5 reused ones (session 29's
+    /// profile), so the compaction costs little where rows go stale one by one.
     #[inline]
     pub(crate) unsafe fn begin_plane(&self, z: usize, ny: usize) -> bool {
         assert!(z < self.planes);
         // SAFETY: plane z's record is this task's (the caller's contract).
         let rec = unsafe { &mut *self.record.0.add(z) };
-        if rec.current && rec.rows.len() == ny {
+        if rec.current && rec.rows.len() == ny && rec.dead <= 2 * (rec.links.len() - rec.dead) {
             self.reused.fetch_add(1, Ordering::Relaxed);
             return true;
         }
@@ -215,6 +257,9 @@ impl<'a> Staging<'a> {
         rec.groups.clear();
         rec.rows.clear();
         rec.rows.resize(ny, (0, 0));
+        rec.stale.clear();
+        rec.stale.resize(ny, false);
+        rec.dead = 0;
         rec.current = true;
         false
     }
@@ -240,6 +285,11 @@ impl<'a> Staging<'a> {
     /// Planes staged from their record so far.
     pub(crate) fn reused_planes(&self) -> u64 {
         self.reused.load(Ordering::Relaxed)
+    }
+
+    /// Rows of those planes decoded afresh so far (their record was stale).
+    pub(crate) fn redecoded_rows(&self) -> u64 {
+        self.redecoded.load(Ordering::Relaxed)
     }
 }
 
@@ -504,7 +554,8 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
         .collect()
 }
 
-/// [`reuse_row`] when `reuse` (the plane's record is current), else [`stage_row`].
+/// [`reuse_row`] when `reuse` (the plane's record is current) and the row's record is
+/// not stale, else [`stage_row`] (which appends the row's record to the plane's).
 ///
 /// # Safety
 /// As [`stage_row`].
@@ -522,16 +573,24 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     y: usize,
     z: usize,
 ) {
+    // SAFETY: plane z's record is this task's (the caller's contract).
+    let rec = unsafe { &mut *st.record.0.add(z) };
     if y + 1 < grid.ny {
         // A reused row reads neither link masks nor owners.
-        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z, !reuse);
+        let decode = !reuse || rec.is_stale(y + 1);
+        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z, decode);
+    }
+    let fresh = !reuse || rec.is_stale(y);
+    if reuse && fresh {
+        rec.stale[y] = false;
+        st.redecoded.fetch_add(1, Ordering::Relaxed);
     }
     // SAFETY: by the caller.
     unsafe {
-        if reuse {
-            reuse_row::<L, T, H>(grid, pops, st, hook, scratch, plane, y, z)
-        } else {
+        if fresh {
             stage_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
+        } else {
+            reuse_row::<L, T, H>(grid, pops, st, hook, scratch, plane, y, z)
         }
     }
 }
