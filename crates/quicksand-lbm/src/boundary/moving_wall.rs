@@ -24,14 +24,13 @@ const fn ladd_factors<L: Lattice>() -> [f64; Q_MAX] {
     k
 }
 
-/// [`crate::equilibrium::dot`] for a direction known only at run time, without its
-/// branches and with the same bits: ±v_c added for components ±1, −0.0 (which leaves
-/// any sum unchanged) for the zero ones.
+/// e·v for a direction known only at run time: (e_x v_x + e_y v_y) + e_z v_z, the
+/// products and sums of [`crate::equilibrium::dot`] in its order. Where `dot` skips a
+/// zero component this adds its product, ±0, which leaves a non-zero sum unchanged and
+/// can change only the sign of a zero one; the staging adds the term to f*_ī ≠ 0, so
+/// the value bounced back has the same bits. Without the selects that matched `dot`'s
+/// zeros (session 28), a link's term is five multiplications and three additions.
 #[inline(always)]
 fn dot_dynamic(e: [f64; 3], v: [f64; 3]) -> f64 {
-    let mut s = -0.0;
-    for c in 0..3 {
-        s += if e[c] == 0.0 { -0.0 } else { e[c] * v[c] };
-    }
-    s
+    (e[0] * v[0] + e[1] * v[1]) + e[2] * v[2]
 }
