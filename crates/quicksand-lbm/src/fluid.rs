@@ -494,9 +494,9 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
 
     /// Brings the node flags up to date: everything after construction, otherwise only
     /// the changed nodes and their neighbours (a grain moving touches a thin shell). The
-    /// planes of every node refreshed lose their link records' currency: a node's links
-    /// and their owners change only with the owners of the node and of its neighbours,
-    /// and those are the nodes refreshed.
+    /// rows of every node refreshed lose their link records' currency (the plane's other
+    /// rows keep theirs): a node's links and their owners change only with the owners of
+    /// the node and of its neighbours, and those are the nodes refreshed.
     fn refresh_flags(&mut self) {
         let g = self.grid;
         if self.all_dirty {

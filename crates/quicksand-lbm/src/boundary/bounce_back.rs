@@ -233,17 +233,18 @@ impl<'a> Staging<'a> {
     }
 
     /// Starts the staging of plane `z` (its rows `ny`): returns true when the plane's
-    /// record is current, and its rows are then staged with [`reuse_row`]; otherwise the
-    /// record is cleared for [`stage_row`] to fill afresh.
+    /// record is current, and its rows are then staged with [`reuse_row`] (those marked
+    /// stale with [`stage_row`]); otherwise the record is cleared for [`stage_row`] to
+    /// fill afresh.
+    ///
+    /// A current record whose unreferenced links (left by its rows decoded afresh,
+    /// [`LinkPlane::invalidate_row`]) outnumber the referenced ones twice is decoded
+    /// whole instead, which compacts it: a record holds at most three times the plane's
+    /// links, and a plane decoded whole costs about 1.5 reused ones (session 29's
+    /// profile), so the compaction costs little where rows go stale one by one.
     ///
     /// # Safety
     /// Only the task that stages plane z calls this or stages rows of plane z.
-    ///
-    /// A reused record whose unreferenced links (left by its rows decoded afresh,
-    /// [`LinkPlane::invalidate_row`]) outnumber the referenced ones twice is decoded
-    /// whole instead, which compacts it: a record holds at most three times the plane's
-    /// links, and a plane re-decoded whole costs about 1.5 reused ones (session 29's
-    /// profile), so the compaction costs little where rows go stale one by one.
     #[inline]
     pub(crate) unsafe fn begin_plane(&self, z: usize, ny: usize) -> bool {
         assert!(z < self.planes);
@@ -573,18 +574,22 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     y: usize,
     z: usize,
 ) {
-    // SAFETY: plane z's record is this task's (the caller's contract).
-    let rec = unsafe { &mut *st.record.0.add(z) };
-    if y + 1 < grid.ny {
-        // A reused row reads neither link masks nor owners.
-        let decode = !reuse || rec.is_stale(y + 1);
-        prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z, decode);
-    }
-    let fresh = !reuse || rec.is_stale(y);
-    if reuse && fresh {
-        rec.stale[y] = false;
-        st.redecoded.fetch_add(1, Ordering::Relaxed);
-    }
+    let fresh = {
+        // SAFETY: plane z's record is this task's (the caller's contract); the reference
+        // ends before the row's staging takes its own.
+        let rec = unsafe { &mut *st.record.0.add(z) };
+        if y + 1 < grid.ny {
+            // A reused row reads neither link masks nor owners.
+            let decode = !reuse || rec.is_stale(y + 1);
+            prefetch_row::<L, T>(grid, pops, owner, st, y + 1, z, decode);
+        }
+        let fresh = !reuse || rec.is_stale(y);
+        if reuse && fresh {
+            rec.stale[y] = false;
+            st.redecoded.fetch_add(1, Ordering::Relaxed);
+        }
+        fresh
+    };
     // SAFETY: by the caller.
     unsafe {
         if fresh {
