@@ -330,6 +330,18 @@ impl<'a> Restaging<'a> {
         self
     }
 
+    /// The same restaging of another record, `planes`, staged with the same motions (the
+    /// gas component's): the per-body flags of [`Self::after`] are taken over, not
+    /// worked out again.
+    pub(crate) fn of_planes(&self, planes: &'a [LinkPlane]) -> Self {
+        Self {
+            bodies: self.bodies,
+            planes,
+            unchanged: self.unchanged.clone(),
+            busy: clock::Busy::default(),
+        }
+    }
+
     /// Adds `ticks` ([`clock`]) to the restaging's busy time.
     #[inline]
     pub(crate) fn add_busy(&self, ticks: u64) {

@@ -209,11 +209,10 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
         let kernel = self.params.gas_kernel().expect("gas parameters");
         let gas = self.gas.as_mut().expect("a fluid with gas");
         // Only the links of bodies whose motion changed since the staging (both
-        // components were staged with the same motions).
-        let rs = [
-            Restaging::new(&self.bodies, &self.staged_links).after(&self.staged_bodies),
-            Restaging::new(&self.bodies, &gas.staged_links).after(&self.staged_bodies),
-        ];
+        // components were staged with the same motions, so they share the flags).
+        let water = Restaging::new(&self.bodies, &self.staged_links).after(&self.staged_bodies);
+        let gas_rs = water.of_planes(&gas.staged_links);
+        let rs = [water, gas_rs];
         let src = [Pops::new(&mut self.f), Pops::new(&mut gas.f)];
         let dst = [
             SyncPtr(self.f_next.as_mut_ptr()),
