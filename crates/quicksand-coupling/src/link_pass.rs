@@ -28,7 +28,7 @@
 
 use rayon::prelude::*;
 
-use quicksand_lbm::boundary::bounce_back::{LinkGroup, LinkHook, LinkPlane, PsiRow};
+use quicksand_lbm::boundary::bounce_back::{dirs, LinkGroup, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::lattice::CS2;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
@@ -184,11 +184,11 @@ fn link_sums<L: Lattice, const GALILEAN: bool>(g: &LinkGroup<'_>, rho_ref: f64) 
     let mut we = [0.0; 3];
     let mut w_ee = 0.0;
     let mut w_re = 0.0;
-    for (l, &f_back) in g.links.iter().zip(g.bounced) {
-        let j = L::OPP[l.dir()];
+    for i in dirs(g.mask) {
+        let j = L::OPP[i];
         let e = L::EF[j];
         let w = L::W[j];
-        let f_out = l.f_out();
+        let (f_out, f_back) = (g.f_out[i], g.bounced[i]);
         let s = f_out + f_back - 2.0 * w * rho_ref;
         for c in 0..3 {
             along[c] += e[c] * s;
@@ -271,11 +271,11 @@ fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
         let mut we = _mm256_setzero_pd();
         let mut w_ee = 0.0;
         let mut w_re = 0.0;
-        for (l, &f_back) in g.links.iter().zip(g.bounced) {
-            let j = L::OPP[l.dir()];
+        for i in dirs(g.mask) {
+            let j = L::OPP[i];
             let e = _mm256_loadu_pd(k.e[j].as_ptr());
             let w = L::W[j];
-            let s = l.f_out() + f_back - k.two_w[j] * rho_ref;
+            let s = g.f_out[i] + g.bounced[i] - k.two_w[j] * rho_ref;
             along = _mm256_add_pd(along, _mm256_mul_pd(e, _mm256_set1_pd(s)));
             we = _mm256_add_pd(we, _mm256_mul_pd(_mm256_set1_pd(w), e));
             // r × e_j = (r_y e_z − r_z e_y, r_z e_x − r_x e_z, r_x e_y − r_y e_x).
@@ -401,7 +401,6 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
 /// forces, reversed); the reference liquid holds no gas.
 pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) -> Vec<PlaneAcc> {
     let g = inp.grid;
-    let n = g.n();
     let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
     inp.staged
         .par_iter()
@@ -409,7 +408,7 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
             || vec![u32::MAX; lp.count],
             |slot, rec| {
                 let mut plane = PlaneAcc::default();
-                for (grp, links) in rec.groups() {
+                for grp in rec.groups() {
                     let Some(p) = lp.grain(grp.body()) else {
                         continue;
                     };
@@ -420,15 +419,16 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
                     let id = g.idx(x, y, z);
                     let px = inp.psi[id];
                     let gx = inp.gas.map_or(0.0, |(rho_g, _)| rho_g[id]);
-                    for l in links {
-                        // The link towards the solid: i = dir̄.
-                        let i = L::OPP[l.dir()];
+                    for k in dirs(grp.mask()) {
+                        // The link towards the solid: i = k̄; the solid node x − e_k.
+                        let i = L::OPP[k];
+                        let solid = g.neighbor(x, y, z, L::E[i]);
                         let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                        let ps = inp.psi[l.solid(n)];
+                        let ps = inp.psi[solid];
                         let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
                         let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
                         if let Some((rho_g, g_wg)) = inp.gas {
-                            let cross_pair = px * rho_g[l.solid(n)] + gx * ps;
+                            let cross_pair = px * rho_g[solid] + gx * ps;
                             let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
                             for c in 0..3 {
                                 fl[c] += fc[c];
@@ -462,7 +462,8 @@ pub(crate) fn reduce(planes: &[PlaneAcc], out: &mut [Acc]) {
 #[cfg(test)]
 mod tests {
     use super::{ladd_sums, link_sums, LinkSums};
-    use quicksand_lbm::boundary::bounce_back::{LinkGroup, Relink};
+    use quicksand_lbm::boundary::bounce_back::LinkGroup;
+    use quicksand_lbm::lattice::Q_MAX;
     use quicksand_lbm::{Lattice, D3Q15, D3Q19, D3Q27};
 
     fn bits(s: &LinkSums) -> Vec<u64> {
@@ -487,12 +488,14 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..2000 {
-            let mut links = Vec::new();
-            let mut bounced = Vec::new();
+            let mut mask = 0u32;
+            let mut f_out = [0.0; Q_MAX];
+            let mut bounced = [0.0; Q_MAX];
             for i in 1..L::Q {
                 if next() < 0.35 {
-                    links.push(Relink::new(i as u32, i, 0.2 * next()));
-                    bounced.push(0.2 * next() - 0.01);
+                    mask |= 1 << i;
+                    f_out[i] = 0.2 * next();
+                    bounced[i] = 0.2 * next() - 0.01;
                 }
             }
             let lever = [0, 1, 2].map(|_| 12.0 * next() - 6.0);
@@ -503,7 +506,8 @@ mod tests {
                 lever,
                 wall_velocity: [0.0; 3],
                 omega: [0.0; 3],
-                links: &links,
+                mask,
+                f_out: &f_out,
                 bounced: &bounced,
                 gas: false,
             };
@@ -511,9 +515,9 @@ mod tests {
             assert_eq!(
                 bits(&ladd_sums::<L>(&g, rho_ref)),
                 bits(&link_sums::<L, false>(&g, rho_ref)),
-                "{} links {:?}",
+                "{} links {:b}",
                 L::NAME,
-                links.iter().map(|l| l.dir()).collect::<Vec<_>>()
+                mask
             );
         }
     }
