@@ -9,6 +9,8 @@
 
 use rayon::prelude::*;
 
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+use super::lanes512;
 use super::moving_wall::ladd_term;
 use super::{BodyMotion, FLUID};
 use crate::clock;
@@ -74,17 +76,19 @@ pub fn dirs(mask: u32) -> impl Iterator<Item = usize> {
     })
 }
 
-/// The links of one fluid node towards one body, as staged (24 bytes): the node, the
-/// body, the node's density and the directions i of its links (x − e_i solid, owned by
-/// the body) as a mask. A node's links are taken by ascending direction, a new group
-/// wherever the owner changes along them (so a node next to two bodies has two or more
-/// groups). A link's solid slot follows from the node and i, and f*_ī(x) from the
-/// node's own populations, which no staging writes: the record keeps neither.
+/// The links of one fluid node towards one body, as staged (32 bytes): the node, the
+/// body, the node's density, the directions i of its links (x − e_i solid, owned by
+/// the body) as a mask and where their f*_ī(x) are kept. A node's links are taken by
+/// ascending direction, a new group wherever the owner changes along them (so a node
+/// next to two bodies has two or more groups). A link's solid slot follows from the
+/// node and i, so the record does not keep it.
 #[derive(Debug, Clone, Copy)]
 pub struct NodeLinks {
     rho: f64,
     mask: u32,
     body: u32,
+    /// The links' f*_ī(x) in [`LinkPlane`]'s `f_out`, from here on, by ascending i.
+    f_out: u32,
     node: [u16; 3],
 }
 
@@ -108,6 +112,9 @@ impl NodeLinks {
     }
 }
 
+/// Spare values after each row's f*_ī(x) in [`LinkPlane`].
+const F_OUT_PAD: usize = 16;
+
 /// The links of one plane z as staged, row by row: nodes in index order, each node's
 /// links by ascending direction, grouped by node and body ([`NodeLinks`]).
 ///
@@ -117,6 +124,9 @@ impl NodeLinks {
 #[derive(Debug, Default, Clone)]
 pub struct LinkPlane {
     groups: Vec<NodeLinks>,
+    /// f*_ī(x) of the groups' links, each row's followed by [`F_OUT_PAD`] spare values
+    /// (so that a vector store of a group's lanes stays inside).
+    f_out: Vec<f64>,
     /// Per row y: the range of its groups in `groups` (set for the rows staged).
     rows: Vec<(u32, u32)>,
     /// Whether the record's rows, but those marked `stale`, still match the link masks
@@ -229,6 +239,7 @@ impl<'a> Staging<'a> {
             return true;
         }
         rec.groups.clear();
+        rec.f_out.clear();
         rec.rows.clear();
         rec.rows.resize(ny, (0, 0));
         rec.stale.clear();
@@ -327,8 +338,7 @@ impl<'a> Restaging<'a> {
     }
 }
 
-/// Restages the links of row (y, z) that the step's first staging recorded: f*_ī(x) is
-/// read again from the node's own populations, which no staging writes.
+/// Restages the links of row (y, z) that the step's first staging recorded.
 ///
 /// # Safety
 /// As [`stage_row`]: no other task reads or writes the slots of the row's links.
@@ -346,19 +356,37 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     let base = grid.idx(0, y, z);
     // Every node of the row has its Q slots k n + id in the view.
     assert!(base + grid.nx <= n && L::Q * n <= pops.len());
-    let f = pops.ptr();
-    for g in rs.planes[z].row(y) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    if T::IS_F32 && lanes512::fits::<L>(n) {
+        let lanes = lanes512::RowLanes::new::<L>(grid, &rows);
+        let plane = &rs.planes[z];
+        for g in plane.row(y) {
+            if rs.unchanged.get(g.body as usize) == Some(&true) {
+                continue;
+            }
+            let x = g.node[0] as usize;
+            let wall = WallAt::new(&rs.bodies[g.body as usize], g.node(), dims, false);
+            let (moving, u) = (wall.moving, wall.velocity);
+            // SAFETY: the group's f*_ī(x) and the spare values after them are in the
+            // record (`F_OUT_PAD`); T is f32 and the links' slots are this row's alone
+            // (the caller's contract).
+            unsafe {
+                let f_out = lanes512::recall(plane.f_out.as_ptr().add(g.f_out as usize), g.mask);
+                lanes.bounce::<L>(pops.ptr_mut().cast(), f_out, x, g.mask, moving, u, g.rho);
+            }
+        }
+        return;
+    }
+    let plane = &rs.planes[z];
+    for g in plane.row(y) {
         if rs.unchanged.get(g.body as usize) == Some(&true) {
             // Written by the staging with this same motion.
             continue;
         }
         let x = g.node[0] as usize;
-        let id = base + x;
         // The same operations as `stage_row` with this motion.
         let wall = WallAt::new(&rs.bodies[g.body as usize], g.node(), dims, false);
-        for i in dirs(g.mask) {
-            // SAFETY: a slot of fluid node `id` of this row (asserted in the view).
-            let f_out = unsafe { f.add(L::OPP[i] * n + id).read() }.to_f64();
+        for (i, &f_out) in dirs(g.mask).zip(&plane.f_out[g.f_out as usize..]) {
             let v = wall.bounced::<L>(g.rho, i, f_out);
             let si = rows[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
             // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
@@ -634,6 +662,46 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     // The node of the last group and its density (a node next to two bodies has two
     // groups, one after the other).
     let mut last = (usize::MAX, 0.0);
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    if T::IS_F32 && lanes512::fits::<L>(n) {
+        let row = lanes512::RowLanes::new::<L>(grid, &rows);
+        for gi in a as usize..b as usize {
+            let mut g = rec.groups[gi];
+            let node = g.node();
+            let x = node[0];
+            let id = base + x;
+            // SAFETY: T is f32; node `id`'s populations are in the view and written by
+            // no staging.
+            let p = unsafe { row.gather(f.cast(), id) };
+            let rho = if last.0 == id {
+                last.1
+            } else {
+                let rho = lanes512::RowLanes::density(p);
+                // SAFETY: node `id` belongs to this task's row.
+                unsafe { st.near_rho.write(id, rho) };
+                rho
+            };
+            last = (id, rho);
+            let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
+            let (moving, u) = (wall.moving, wall.velocity);
+            let f_out = lanes512::RowLanes::f_out::<L>(p);
+            // SAFETY: as in `stage_row`: the links' slots are written by these links
+            // alone; the group's f*_ī(x) and the spare values after them are in the
+            // record (`F_OUT_PAD`).
+            let bounced = unsafe {
+                lanes512::keep(f_out, g.mask, rec.f_out.as_mut_ptr().add(g.f_out as usize));
+                row.bounce::<L>(pops.ptr_mut().cast(), f_out, x, g.mask, moving, u, rho)
+            };
+            g.rho = rho;
+            rec.groups[gi].rho = rho;
+            if H::ACTIVE {
+                lanes512::store(f_out, &mut lanes.f_out);
+                lanes512::store(bounced, &mut lanes.bounced);
+                hand_over(hook, scratch, plane, st, &wall, &lanes, &g);
+            }
+        }
+        return;
+    }
     for gi in a as usize..b as usize {
         let mut g = rec.groups[gi];
         let node = g.node();
@@ -652,10 +720,12 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         };
         last = (id, rho);
         let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
-        for i in dirs(g.mask) {
+        let kept = &mut rec.f_out[g.f_out as usize..];
+        for (i, kept) in dirs(g.mask).zip(kept) {
             let si = rows[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+            *kept = column(L::OPP[i]);
             // SAFETY: as in `stage_row`.
-            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, column(L::OPP[i]), si) };
+            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, *kept, si) };
         }
         g.rho = rho;
         rec.groups[gi].rho = rho;
@@ -712,6 +782,7 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             rho,
             mask: 0,
             body: FLUID,
+            f_out: 0,
             node: node.map(|c| c as u16),
         };
         let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
@@ -727,17 +798,21 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 }
                 group.body = owner_i;
                 group.mask = 0;
+                group.f_out = rec.f_out.len() as u32;
                 wall = WallAt::new(&st.bodies[owner_i as usize], node, dims, H::ACTIVE);
             }
+            let f_out = column(L::OPP[i]);
+            rec.f_out.push(f_out);
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
-            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, column(L::OPP[i]), si) };
+            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, f_out, si) };
             group.mask |= 1 << i;
         }
         rec.groups.push(group);
         hand_over(hook, scratch, plane, st, &wall, &lanes, &group);
     }
     rec.rows[y] = (start, rec.groups.len() as u32);
+    rec.f_out.extend([0.0; F_OUT_PAD]);
 }
 
 /// Per direction i, the population that left a node towards the solid, f*_ī(x), and
