@@ -211,7 +211,7 @@ fn report_links<L: Lattice, T: Real>(r: &mut Report, split: &Split, sys: &Couple
         .fluid
         .staged_links()
         .iter()
-        .map(|p| p.link_count())
+        .map(|p| p.links().count())
         .sum();
     let threads = rayon::current_num_threads() as f64;
     // Since the run's start (its set-up's stagings included).

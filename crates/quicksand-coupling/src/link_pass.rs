@@ -28,7 +28,7 @@
 
 use rayon::prelude::*;
 
-use quicksand_lbm::boundary::bounce_back::{dirs, LinkGroup, LinkHook, LinkPlane, PsiRow};
+use quicksand_lbm::boundary::bounce_back::{LinkGroup, LinkHook, LinkPlane, PsiRow};
 use quicksand_lbm::boundary::BodyMotion;
 use quicksand_lbm::lattice::CS2;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
@@ -184,11 +184,11 @@ fn link_sums<L: Lattice, const GALILEAN: bool>(g: &LinkGroup<'_>, rho_ref: f64) 
     let mut we = [0.0; 3];
     let mut w_ee = 0.0;
     let mut w_re = 0.0;
-    for i in dirs(g.mask) {
-        let j = L::OPP[i];
+    for (l, &f_back) in g.links.iter().zip(g.bounced) {
+        let j = L::OPP[l.dir()];
         let e = L::EF[j];
         let w = L::W[j];
-        let (f_out, f_back) = (g.f_out[i], g.bounced[i]);
+        let f_out = l.f_out();
         let s = f_out + f_back - 2.0 * w * rho_ref;
         for c in 0..3 {
             along[c] += e[c] * s;
@@ -258,7 +258,7 @@ const fn dir_lanes<L: Lattice>() -> DirLanes {
 /// same order, so the same bits, in about half the operations (19 a link against 38).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 #[inline(always)]
-fn ladd_sums_avx<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
+fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
     use std::arch::x86_64::*;
     let k = const { &dir_lanes::<L>() };
     let r = g.lever;
@@ -271,11 +271,11 @@ fn ladd_sums_avx<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
         let mut we = _mm256_setzero_pd();
         let mut w_ee = 0.0;
         let mut w_re = 0.0;
-        for i in dirs(g.mask) {
-            let j = L::OPP[i];
+        for (l, &f_back) in g.links.iter().zip(g.bounced) {
+            let j = L::OPP[l.dir()];
             let e = _mm256_loadu_pd(k.e[j].as_ptr());
             let w = L::W[j];
-            let s = g.f_out[i] + g.bounced[i] - k.two_w[j] * rho_ref;
+            let s = l.f_out() + f_back - k.two_w[j] * rho_ref;
             along = _mm256_add_pd(along, _mm256_mul_pd(e, _mm256_set1_pd(s)));
             we = _mm256_add_pd(we, _mm256_mul_pd(_mm256_set1_pd(w), e));
             // r × e_j = (r_y e_z − r_z e_y, r_z e_x − r_x e_z, r_x e_y − r_y e_x).
@@ -301,153 +301,6 @@ fn ladd_sums_avx<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
             we: [b[0], b[1], b[2]],
             w_ee,
             w_re,
-        }
-    }
-}
-
-/// [`link_sums`] for Ladd's rule where AVX-512 is not enabled: link by link, in AVX
-/// vectors where AVX is.
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "avx",
-    not(target_feature = "avx512f")
-))]
-#[inline(always)]
-fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
-    ladd_sums_avx::<L>(g, rho_ref)
-}
-
-/// Per lane k (the direction the bounced population arrives along; j = k̄ the link's
-/// direction towards the solid) the constants of [`ladd_sums`]' lanes: e_j by
-/// component, 2 w_j, w_j e_j by component and w_j |e_j|² (lanes from Q on zero).
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-struct ArrivalLanes {
-    e: [[f64; 16]; 3],
-    w: [f64; 16],
-    two_w: [f64; 16],
-    we: [[f64; 16]; 3],
-    w_ee: [f64; 16],
-}
-
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-const fn arrival_lanes<L: Lattice>() -> ArrivalLanes {
-    let mut d = ArrivalLanes {
-        e: [[0.0; 16]; 3],
-        w: [0.0; 16],
-        two_w: [0.0; 16],
-        we: [[0.0; 16]; 3],
-        w_ee: [0.0; 16],
-    };
-    let mut k = 0;
-    while k < L::Q && k < 16 {
-        let j = L::OPP[k];
-        let e = L::EF[j];
-        let w = L::W[j];
-        let mut c = 0;
-        while c < 3 {
-            d.e[c][k] = e[c];
-            d.we[c][k] = w * e[c];
-            c += 1;
-        }
-        d.w[k] = w;
-        d.two_w[k] = 2.0 * w;
-        d.w_ee[k] = w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-        k += 1;
-    }
-    d
-}
-
-/// The lane sums of eight vectors of eight f64: element q of the result is Σ_l v_q[l],
-/// in a fixed tree (pairs of lanes, then pairs of those, then the halves).
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-#[inline(always)]
-fn sum8(v: [std::arch::x86_64::__m512d; 8]) -> [f64; 8] {
-    use std::arch::x86_64::*;
-    // SAFETY: AVX-512F is enabled at compile time (the cfg above).
-    unsafe {
-        let pair = |a, b| _mm512_add_pd(_mm512_unpacklo_pd(a, b), _mm512_unpackhi_pd(a, b));
-        let quad = |a, b| {
-            _mm512_add_pd(
-                _mm512_shuffle_f64x2::<0b10_00_10_00>(a, b),
-                _mm512_shuffle_f64x2::<0b11_01_11_01>(a, b),
-            )
-        };
-        let ab = pair(v[0], v[1]);
-        let cd = pair(v[2], v[3]);
-        let ef = pair(v[4], v[5]);
-        let gh = pair(v[6], v[7]);
-        let all = quad(quad(ab, cd), quad(ef, gh));
-        let mut out = [0.0; 8];
-        _mm512_storeu_pd(out.as_mut_ptr(), all);
-        out
-    }
-}
-
-/// [`link_sums`] for Ladd's rule with AVX-512, a group's links at once: lane k is the
-/// link along k (the mask's), each sum over the lanes by [`sum8`]'s tree instead of
-/// link by link, so the sums differ from [`link_sums`]' in round-off only (a sum of at
-/// most Q terms in another order). No loop over the links, whose varying trip count the
-/// link-by-link form mispredicts about once per group (session 29's counts). Lattices of
-/// more than 16 directions take the link-by-link AVX form.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-#[inline(always)]
-fn ladd_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> LinkSums {
-    use std::arch::x86_64::*;
-    if L::Q > 16 {
-        return ladd_sums_avx::<L>(g, rho_ref);
-    }
-    let k = const { &arrival_lanes::<L>() };
-    let r = g.lever;
-    // SAFETY: AVX-512F is enabled at compile time (the cfg above); every load reads
-    // eight f64 of a 16-lane table or of the group's lanes (Q_MAX ≥ 16).
-    unsafe {
-        let mut acc = [_mm512_setzero_pd(); 8];
-        let (rx, ry, rz) = (
-            _mm512_set1_pd(r[0]),
-            _mm512_set1_pd(r[1]),
-            _mm512_set1_pd(r[2]),
-        );
-        let rho = _mm512_set1_pd(rho_ref);
-        for h in 0..2 {
-            let m = (g.mask >> (8 * h)) as u8;
-            let at = |a: &[f64; 16]| _mm512_loadu_pd(a.as_ptr().add(8 * h));
-            let fo = _mm512_loadu_pd(g.f_out.as_ptr().add(8 * h));
-            let fb = _mm512_loadu_pd(g.bounced.as_ptr().add(8 * h));
-            // s = (f_out + f_back) − 2 w_j ρ_ref, zero outside the mask.
-            let s = _mm512_maskz_sub_pd(m, _mm512_add_pd(fo, fb), _mm512_mul_pd(at(&k.two_w), rho));
-            let e = [at(&k.e[0]), at(&k.e[1]), at(&k.e[2])];
-            // r × e_j, then |r × e_j|² = (q_x + q_y) + q_z.
-            let re = [
-                _mm512_sub_pd(_mm512_mul_pd(ry, e[2]), _mm512_mul_pd(rz, e[1])),
-                _mm512_sub_pd(_mm512_mul_pd(rz, e[0]), _mm512_mul_pd(rx, e[2])),
-                _mm512_sub_pd(_mm512_mul_pd(rx, e[1]), _mm512_mul_pd(ry, e[0])),
-            ];
-            let q = _mm512_add_pd(
-                _mm512_add_pd(_mm512_mul_pd(re[0], re[0]), _mm512_mul_pd(re[1], re[1])),
-                _mm512_mul_pd(re[2], re[2]),
-            );
-            let lanes = [
-                _mm512_mul_pd(e[0], s),
-                _mm512_mul_pd(e[1], s),
-                _mm512_mul_pd(e[2], s),
-                _mm512_maskz_mov_pd(m, at(&k.we[0])),
-                _mm512_maskz_mov_pd(m, at(&k.we[1])),
-                _mm512_maskz_mov_pd(m, at(&k.we[2])),
-                _mm512_maskz_mov_pd(m, at(&k.w_ee)),
-                _mm512_maskz_mul_pd(m, at(&k.w), q),
-            ];
-            for (a, l) in acc.iter_mut().zip(lanes) {
-                *a = _mm512_add_pd(*a, l);
-            }
-        }
-        let t = sum8(acc);
-        LinkSums {
-            along: [t[0], t[1], t[2]],
-            across: [0.0; 3],
-            across_torque: [0.0; 3],
-            we: [t[3], t[4], t[5]],
-            w_ee: t[6],
-            w_re: t[7],
         }
     }
 }
@@ -548,6 +401,7 @@ impl<L: Lattice, T: Real> LinkHook<L, T> for ExchangeHook {
 /// forces, reversed); the reference liquid holds no gas.
 pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) -> Vec<PlaneAcc> {
     let g = inp.grid;
+    let n = g.n();
     let dims = [g.nx as f64, g.ny as f64, g.nz as f64];
     inp.staged
         .par_iter()
@@ -555,7 +409,7 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
             || vec![u32::MAX; lp.count],
             |slot, rec| {
                 let mut plane = PlaneAcc::default();
-                for grp in rec.groups() {
+                for (grp, links) in rec.groups() {
                     let Some(p) = lp.grain(grp.body()) else {
                         continue;
                     };
@@ -566,16 +420,15 @@ pub(crate) fn shan_chen<L: Lattice>(inp: &ShanChenInput<'_>, lp: &LinkParams) ->
                     let id = g.idx(x, y, z);
                     let px = inp.psi[id];
                     let gx = inp.gas.map_or(0.0, |(rho_g, _)| rho_g[id]);
-                    for k in dirs(grp.mask()) {
-                        // The link towards the solid: i = k̄; the solid node x − e_k.
-                        let i = L::OPP[k];
-                        let solid = g.neighbor(x, y, z, L::E[i]);
+                    for l in links {
+                        // The link towards the solid: i = dir̄.
+                        let i = L::OPP[l.dir()];
                         let r = lever(link_midpoint::<L>([x, y, z], i), body.center, dims);
-                        let ps = inp.psi[solid];
+                        let ps = inp.psi[l.solid(n)];
                         let pair = shan_chen_solid::pair_excess(px, ps, lp.psi_ref, false);
                         let mut fl = shan_chen_solid::link_force::<L>(inp.g, pair, i);
                         if let Some((rho_g, g_wg)) = inp.gas {
-                            let cross_pair = px * rho_g[solid] + gx * ps;
+                            let cross_pair = px * rho_g[l.solid(n)] + gx * ps;
                             let fc = shan_chen_solid::link_force::<L>(g_wg, cross_pair, i);
                             for c in 0..3 {
                                 fl[c] += fc[c];
@@ -609,8 +462,7 @@ pub(crate) fn reduce(planes: &[PlaneAcc], out: &mut [Acc]) {
 #[cfg(test)]
 mod tests {
     use super::{ladd_sums, link_sums, LinkSums};
-    use quicksand_lbm::boundary::bounce_back::{dirs, LinkGroup};
-    use quicksand_lbm::lattice::Q_MAX;
+    use quicksand_lbm::boundary::bounce_back::{LinkGroup, Relink};
     use quicksand_lbm::{Lattice, D3Q15, D3Q19, D3Q27};
 
     fn bits(s: &LinkSums) -> Vec<u64> {
@@ -622,38 +474,10 @@ mod tests {
         v.into_iter().map(f64::to_bits).collect()
     }
 
-    /// Σ|term| of each of [`bits`]' quantities but the Galilean ones (along, we, w_ee,
-    /// w_re), link by link.
-    fn abs_sums<L: Lattice>(g: &LinkGroup<'_>, rho_ref: f64) -> [f64; 8] {
-        let mut t = [0.0; 8];
-        for i in dirs(g.mask) {
-            let j = L::OPP[i];
-            let (e, w, r) = (L::EF[j], L::W[j], g.lever);
-            let s = g.f_out[i] + g.bounced[i] - 2.0 * w * rho_ref;
-            let re = [
-                r[1] * e[2] - r[2] * e[1],
-                r[2] * e[0] - r[0] * e[2],
-                r[0] * e[1] - r[1] * e[0],
-            ];
-            for c in 0..3 {
-                t[c] += (e[c] * s).abs();
-                t[3 + c] += (w * e[c]).abs();
-            }
-            t[6] += w * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-            t[7] += w * (re[0] * re[0] + re[1] * re[1] + re[2] * re[2]);
-        }
-        t
-    }
-
-    /// Ladd's per-link sums against the link-by-link ones, on random groups of every
-    /// size (directions ascending as staged, random populations, levers and reference
-    /// densities; the lanes outside a group's mask hold NaN, which must not leak in).
-    /// The AVX form performs the link-by-link operations lane by lane in the same order,
-    /// so it must give the same bits (exact equality, no tolerance). The AVX-512 form
-    /// (lattices of at most 16 directions) forms each term with the same operations but
-    /// adds the terms in a tree: two sums of the same n ≤ Q terms in different orders
-    /// differ by at most (n − 1) ε Σ|term| (each is within (n − 1) ε/2 Σ|term| of the
-    /// exact sum, Higham 2002 §4.2), so the bound is Q ε Σ|term|.
+    /// The AVX form of Ladd's per-link sums performs the link-by-link operations lane by
+    /// lane in the same order, so it must give the same bits (exact equality, no
+    /// tolerance): random groups of every size, directions ascending as staged, random
+    /// populations, levers and reference densities.
     fn same_bits_as_link_by_link<L: Lattice>() {
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = move || {
@@ -663,14 +487,12 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..2000 {
-            let mut mask = 0u32;
-            let mut f_out = [f64::NAN; Q_MAX];
-            let mut bounced = [f64::NAN; Q_MAX];
+            let mut links = Vec::new();
+            let mut bounced = Vec::new();
             for i in 1..L::Q {
                 if next() < 0.35 {
-                    mask |= 1 << i;
-                    f_out[i] = 0.2 * next();
-                    bounced[i] = 0.2 * next() - 0.01;
+                    links.push(Relink::new(i as u32, i, 0.2 * next()));
+                    bounced.push(0.2 * next() - 0.01);
                 }
             }
             let lever = [0, 1, 2].map(|_| 12.0 * next() - 6.0);
@@ -681,35 +503,18 @@ mod tests {
                 lever,
                 wall_velocity: [0.0; 3],
                 omega: [0.0; 3],
-                mask,
-                f_out: &f_out,
+                links: &links,
                 bounced: &bounced,
                 gas: false,
             };
             let rho_ref = if next() < 0.5 { 0.0 } else { 2.0 * next() };
-            let (lanes, links) = (
-                ladd_sums::<L>(&g, rho_ref),
-                link_sums::<L, false>(&g, rho_ref),
+            assert_eq!(
+                bits(&ladd_sums::<L>(&g, rho_ref)),
+                bits(&link_sums::<L, false>(&g, rho_ref)),
+                "{} links {:?}",
+                L::NAME,
+                links.iter().map(|l| l.dir()).collect::<Vec<_>>()
             );
-            if cfg!(target_feature = "avx512f") && L::Q <= 16 {
-                let got = [lanes.along, lanes.we].concat();
-                let want = [links.along, links.we].concat();
-                let bound = abs_sums::<L>(&g, rho_ref).map(|t| L::Q as f64 * f64::EPSILON * t);
-                let pairs = got
-                    .into_iter()
-                    .zip(want)
-                    .chain([(lanes.w_ee, links.w_ee), (lanes.w_re, links.w_re)]);
-                for (q, ((a, b), tol)) in pairs.zip(bound).enumerate() {
-                    assert!(
-                        (a - b).abs() <= tol,
-                        "{} links {mask:b}: sum {q}: {a} vs {b} (bound {tol:e})",
-                        L::NAME
-                    );
-                }
-                assert_eq!(bits(&lanes)[3..9], [0u64; 6], "nothing across the links");
-            } else {
-                assert_eq!(bits(&lanes), bits(&links), "{} links {:b}", L::NAME, mask);
-            }
         }
     }
 

@@ -197,7 +197,7 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             ));
         }
         let n = grid.n();
-        // The staging records nodes as u16 (`bounce_back::NodeLinks`); slots stay below 2^32.
+        // The staging records slots as u32 and nodes as u16 (`bounce_back::Relink`).
         if L::Q * n > u32::MAX as usize || [grid.nx, grid.ny, grid.nz].iter().any(|&d| d > 65535) {
             return Err(LbmError::invalid(
                 "nodes",

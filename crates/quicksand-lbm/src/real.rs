@@ -20,8 +20,6 @@ pub trait Real:
     const NAME: &'static str;
     /// Bytes per value.
     const BYTES: usize;
-    /// Whether this is `f32` (the vector staging's populations, `boundary::lanes512`).
-    const IS_F32: bool;
     /// Whether the collision, relaxing in this type's arithmetic, gives the rest
     /// population the change that closes the mass, Δ_0 = −Σ_(i≠0) Δ_i, instead of its own
     /// relaxation (equal in exact arithmetic: BGK, TRT and every forcing scheme here
@@ -36,7 +34,6 @@ pub trait Real:
 impl Real for f64 {
     const NAME: &'static str = "f64";
     const BYTES: usize = 8;
-    const IS_F32: bool = false;
     const CLOSES_MASS: bool = false;
     #[inline(always)]
     fn to_f64(self) -> f64 {
@@ -51,7 +48,6 @@ impl Real for f64 {
 impl Real for f32 {
     const NAME: &'static str = "f32";
     const BYTES: usize = 4;
-    const IS_F32: bool = true;
     const CLOSES_MASS: bool = true;
     #[inline(always)]
     fn to_f64(self) -> f64 {

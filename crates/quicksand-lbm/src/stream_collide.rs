@@ -98,11 +98,6 @@ impl<'a, T: Copy> Pops<'a, T> {
         self.ptr
     }
 
-    /// The view's start, for writes (under the contracts of [`Self::write`]).
-    pub(crate) fn ptr_mut(self) -> *mut T {
-        self.ptr
-    }
-
     /// Slot `i`.
     ///
     /// # Safety

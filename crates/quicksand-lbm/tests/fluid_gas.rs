@@ -211,7 +211,7 @@ fn a_moving_body_restages_both_components() {
         .gas_staged_links()
         .unwrap()
         .iter()
-        .any(|p| p.link_count() > 0));
+        .any(|p| p.links().next().is_some()));
 }
 
 /// Saved after 20 steps and loaded into a fresh fluid, 20 more steps give the same bits

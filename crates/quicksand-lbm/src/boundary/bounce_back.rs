@@ -9,8 +9,6 @@
 
 use rayon::prelude::*;
 
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-use super::lanes512;
 use super::moving_wall::ladd_term;
 use super::{BodyMotion, FLUID};
 use crate::clock;
@@ -63,33 +61,57 @@ pub(crate) struct Staging<'a> {
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
-/// The directions of a link mask (bit i: a link along i), ascending.
-#[inline(always)]
-pub fn dirs(mask: u32) -> impl Iterator<Item = usize> {
-    let mut m = mask;
-    std::iter::from_fn(move || {
-        (m != 0).then(|| {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            i
-        })
-    })
+/// One staged link as [`Restaging`] needs it (16 bytes): the solid slot written, the
+/// direction i the bounced population arrives along and f*_ī(x); its node, body and
+/// density are its group's ([`NodeLinks`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Relink {
+    slot: u32,
+    dir: u32,
+    f_out: f64,
 }
 
-/// The links of one fluid node towards one body, as staged (32 bytes): the node, the
-/// body, the node's density, the directions i of its links (x − e_i solid, owned by
-/// the body) as a mask and where their f*_ī(x) are kept. A node's links are taken by
-/// ascending direction, a new group wherever the owner changes along them (so a node
-/// next to two bodies has two or more groups). A link's solid slot follows from the
-/// node and i, so the record does not keep it.
+impl Relink {
+    /// A link as a staging records it: solid slot `slot` (i n + s), direction `dir` and
+    /// f*_ī(x) = `f_out` (for hooks' tests; the stagings build their own).
+    pub fn new(slot: u32, dir: usize, f_out: f64) -> Self {
+        Self {
+            slot,
+            dir: dir as u32,
+            f_out,
+        }
+    }
+
+    /// The direction i the bounced population arrives along (x − e_i is solid).
+    #[inline(always)]
+    pub fn dir(&self) -> usize {
+        self.dir as usize
+    }
+
+    /// The solid node x − e_i, in a grid of `n` nodes.
+    #[inline(always)]
+    pub fn solid(&self, n: usize) -> usize {
+        self.slot as usize - self.dir as usize * n
+    }
+
+    /// f*_ī(x): the population that left x towards the solid.
+    #[inline(always)]
+    pub fn f_out(&self) -> f64 {
+        self.f_out
+    }
+}
+
+/// The links of one fluid node towards one body, as staged: a node's links by ascending
+/// direction, a new group wherever the owner changes along them (so a node next to two
+/// bodies has two or more groups).
 #[derive(Debug, Clone, Copy)]
 pub struct NodeLinks {
-    rho: f64,
-    mask: u32,
-    body: u32,
-    /// The links' f*_ī(x) in [`LinkPlane`]'s `f_out`, from here on, by ascending i.
-    f_out: u32,
     node: [u16; 3],
+    body: u32,
+    rho: f64,
+    /// The group's links in [`LinkPlane::links`].
+    start: u32,
+    end: u32,
 }
 
 impl NodeLinks {
@@ -104,33 +126,22 @@ impl NodeLinks {
     pub fn body(&self) -> u32 {
         self.body
     }
-
-    /// Bit i: a link along i (the bounced population arrives along e_i; x − e_i solid).
-    #[inline(always)]
-    pub fn mask(&self) -> u32 {
-        self.mask
-    }
 }
-
-/// Spare values after each row's f*_ī(x) in [`LinkPlane`].
-const F_OUT_PAD: usize = 16;
 
 /// The links of one plane z as staged, row by row: nodes in index order, each node's
 /// links by ascending direction, grouped by node and body ([`NodeLinks`]).
 ///
-/// A row's groups are contiguous; the rows need not be in order: a row decoded afresh
-/// in a plane otherwise reused appends its groups at the end, and its old ones stay
-/// unreferenced (`dead`) until the plane is decoded whole.
+/// A row's groups (and their links) are contiguous; the rows need not be in order: a
+/// row decoded afresh in a plane otherwise reused appends its groups and links at the
+/// end, and its old ones stay unreferenced (`dead`) until the plane is decoded whole.
 #[derive(Debug, Default, Clone)]
 pub struct LinkPlane {
     groups: Vec<NodeLinks>,
-    /// f*_ī(x) of the groups' links, each row's followed by [`F_OUT_PAD`] spare values
-    /// (so that a vector store of a group's lanes stays inside).
-    f_out: Vec<f64>,
+    links: Vec<Relink>,
     /// Per row y: the range of its groups in `groups` (set for the rows staged).
     rows: Vec<(u32, u32)>,
     /// Whether the record's rows, but those marked `stale`, still match the link masks
-    /// and owners (nodes, bodies, directions): the next staging then reuses them
+    /// and owners (nodes, bodies, directions, slots): the next staging then reuses them
     /// ([`reuse_row`]) instead of decoding the masks again. Cleared for the whole plane
     /// by [`Self::invalidate`].
     current: bool,
@@ -138,19 +149,21 @@ pub struct LinkPlane {
     /// staged (`Fluid::refresh_flags`, [`Self::invalidate_row`]): the next staging
     /// decodes that row afresh.
     stale: Vec<bool>,
-    /// Groups in `groups` that no row refers to any more.
+    /// Links in `links` that no row refers to any more.
     dead: usize,
 }
 
 impl LinkPlane {
-    /// The plane's groups, row by row in staging order.
-    pub fn groups(&self) -> impl Iterator<Item = &NodeLinks> {
-        (0..self.rows.len()).flat_map(|y| self.row(y))
+    /// The plane's links, row by row in staging order.
+    pub fn links(&self) -> impl Iterator<Item = &Relink> {
+        self.groups().flat_map(|(_, links)| links)
     }
 
-    /// The plane's links.
-    pub fn link_count(&self) -> usize {
-        self.groups().map(|g| g.mask.count_ones() as usize).sum()
+    /// The plane's groups, row by row in staging order, each with its links.
+    pub fn groups(&self) -> impl Iterator<Item = (&NodeLinks, &[Relink])> {
+        (0..self.rows.len())
+            .flat_map(|y| self.row(y))
+            .map(|g| (g, &self.links[g.start as usize..g.end as usize]))
     }
 
     /// Marks the record as stale: the next staging of its plane decodes the link masks
@@ -160,8 +173,8 @@ impl LinkPlane {
     }
 
     /// Marks row `y`'s record as stale: the next staging decodes that row afresh and
-    /// reuses the plane's other rows. Its groups stop counting as the plane's
-    /// ([`Self::groups`]) at once: a row that no longer has a node next to a solid is
+    /// reuses the plane's other rows. Its links stop counting as the plane's
+    /// ([`Self::links`]) at once: a row that no longer has a node next to a solid is
     /// not staged again.
     pub(crate) fn invalidate_row(&mut self, y: usize) {
         if !self.current || self.stale.get(y) != Some(&false) {
@@ -169,7 +182,10 @@ impl LinkPlane {
         }
         self.stale[y] = true;
         let (a, b) = self.rows[y];
-        self.dead += (b - a) as usize;
+        if a < b {
+            let start = self.groups[a as usize].start as usize;
+            self.dead += self.groups[b as usize - 1].end as usize - start;
+        }
         self.rows[y] = (a, a);
     }
 
@@ -221,10 +237,10 @@ impl<'a> Staging<'a> {
     /// stale with [`stage_row`]); otherwise the record is cleared for [`stage_row`] to
     /// fill afresh.
     ///
-    /// A current record whose unreferenced groups (left by its rows decoded afresh,
+    /// A current record whose unreferenced links (left by its rows decoded afresh,
     /// [`LinkPlane::invalidate_row`]) outnumber the referenced ones twice is decoded
     /// whole instead, which compacts it: a record holds at most three times the plane's
-    /// groups, and a plane decoded whole costs about 1.5 reused ones (session 29's
+    /// links, and a plane decoded whole costs about 1.5 reused ones (session 29's
     /// profile), so the compaction costs little where rows go stale one by one.
     ///
     /// # Safety
@@ -234,12 +250,12 @@ impl<'a> Staging<'a> {
         assert!(z < self.planes);
         // SAFETY: plane z's record is this task's (the caller's contract).
         let rec = unsafe { &mut *self.record.0.add(z) };
-        if rec.current && rec.rows.len() == ny && rec.dead <= 2 * (rec.groups.len() - rec.dead) {
+        if rec.current && rec.rows.len() == ny && rec.dead <= 2 * (rec.links.len() - rec.dead) {
             self.reused.fetch_add(1, Ordering::Relaxed);
             return true;
         }
+        rec.links.clear();
         rec.groups.clear();
-        rec.f_out.clear();
         rec.rows.clear();
         rec.rows.resize(ny, (0, 0));
         rec.stale.clear();
@@ -350,47 +366,21 @@ pub(crate) unsafe fn restage_row<L: Lattice, T: Real>(
     y: usize,
     z: usize,
 ) {
-    let n = grid.n();
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
-    let rows = source_rows::<L>(grid, y, z);
-    let base = grid.idx(0, y, z);
-    // Every node of the row has its Q slots k n + id in the view.
-    assert!(base + grid.nx <= n && L::Q * n <= pops.len());
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-    if T::IS_F32 && lanes512::fits::<L>(n) {
-        let lanes = lanes512::RowLanes::new::<L>(grid, &rows);
-        let plane = &rs.planes[z];
-        for g in plane.row(y) {
-            if rs.unchanged.get(g.body as usize) == Some(&true) {
-                continue;
-            }
-            let x = g.node[0] as usize;
-            let wall = WallAt::new(&rs.bodies[g.body as usize], g.node(), dims, false);
-            let (moving, u) = (wall.moving, wall.velocity);
-            // SAFETY: the group's f*_ī(x) and the spare values after them are in the
-            // record (`F_OUT_PAD`); T is f32 and the links' slots are this row's alone
-            // (the caller's contract).
-            unsafe {
-                let f_out = lanes512::recall(plane.f_out.as_ptr().add(g.f_out as usize), g.mask);
-                lanes.bounce::<L>(pops.ptr_mut().cast(), f_out, x, g.mask, moving, u, g.rho);
-            }
-        }
-        return;
-    }
     let plane = &rs.planes[z];
     for g in plane.row(y) {
         if rs.unchanged.get(g.body as usize) == Some(&true) {
             // Written by the staging with this same motion.
             continue;
         }
-        let x = g.node[0] as usize;
+        let body = &rs.bodies[g.body as usize];
+        let links = &plane.links[g.start as usize..g.end as usize];
         // The same operations as `stage_row` with this motion.
-        let wall = WallAt::new(&rs.bodies[g.body as usize], g.node(), dims, false);
-        for (i, &f_out) in dirs(g.mask).zip(&plane.f_out[g.f_out as usize..]) {
-            let v = wall.bounced::<L>(g.rho, i, f_out);
-            let si = rows[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+        let wall = WallAt::new(body, g.node(), dims, false);
+        for l in links {
+            let v = wall.bounced::<L>(g.rho, l.dir as usize, l.f_out);
             // SAFETY: slot (i, s) is written by this link alone (the caller's contract).
-            unsafe { pops.write(si, T::from_f64(v)) };
+            unsafe { pops.write(l.slot as usize, T::from_f64(v)) };
         }
     }
 }
@@ -505,9 +495,8 @@ pub struct PsiRow<'a> {
 /// r_x from the body's centre to x (minimum image; a link's lever to its midpoint
 /// x − e_i/2 is r_x − e_i/2), the body's velocity there u_x = v + ω × r_x and its ω
 /// (zero for a body at rest), and per link (direction i along which the bounced
-/// population arrives, x − e_i solid: bit i of `mask`) f*_ī(x) that leaves towards the
-/// solid and the value that comes back from the wall, f*_ī(x) + the moving-wall term,
-/// in lane i of `f_out` and `bounced` (the lanes outside the mask hold no meaning).
+/// population arrives, x − e_i solid; f*_ī(x) that leaves towards the solid) the value
+/// that comes back from the wall, f*_ī(x) + the moving-wall term.
 #[derive(Debug, Clone, Copy)]
 pub struct LinkGroup<'a> {
     pub node: [usize; 3],
@@ -516,12 +505,9 @@ pub struct LinkGroup<'a> {
     pub lever: [f64; 3],
     pub wall_velocity: [f64; 3],
     pub omega: [f64; 3],
-    /// Bit i: a link along i.
-    pub mask: u32,
-    /// Lane i: f*_ī(x).
-    pub f_out: &'a [f64; Q_MAX],
-    /// Lane i: the population that comes back from the wall along i.
-    pub bounced: &'a [f64; Q_MAX],
+    pub links: &'a [Relink],
+    /// Per link, the population that comes back from the wall.
+    pub bounced: &'a [f64],
     /// Whether the links are the gas component's (a fluid with gas stages the water's
     /// links, then the gas's; `rho`, `f_out` and `bounced` are then the gas's).
     pub gas: bool,
@@ -532,7 +518,7 @@ pub struct LinkGroup<'a> {
 /// of `links[x]`), writes f*_ī(x) plus the moving-wall term of the body
 /// owning s — into slot (i, s), the slot that the pull of x reads. The node's density
 /// ρ(x) = Σ_k f*_k(x) ([`node_density`]) goes to `near_rho[x]`, for the momentum
-/// exchange. Every link is recorded ([`NodeLinks`]) for the step's [`Restaging`] once the
+/// exchange. Every link is recorded ([`Relink`]) for the step's [`Restaging`] once the
 /// bodies' motions changed. The stream–collide step and the ψ pass then pull every fluid
 /// node alike, with no bounce-back branch; the ψ pass stages row by row itself (its
 /// `staging` argument), this standalone pass serves a fluid without a ψ pass.
@@ -650,7 +636,6 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 ) {
     let n = grid.n();
     let dims = [grid.nx as f64, grid.ny as f64, grid.nz as f64];
-    let rows = source_rows::<L>(grid, y, z);
     let base = grid.idx(0, y, z);
     // Every node of the row has its Q slots k n + id in the view.
     assert!(base + grid.nx <= n && L::Q * n <= pops.len());
@@ -658,55 +643,14 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let (a, b) = rec.rows[y];
-    let mut lanes = Lanes::default();
+    let mut bounced = [0.0f64; Q_MAX];
     // The node of the last group and its density (a node next to two bodies has two
     // groups, one after the other).
     let mut last = (usize::MAX, 0.0);
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-    if T::IS_F32 && lanes512::fits::<L>(n) {
-        let row = lanes512::RowLanes::new::<L>(grid, &rows);
-        for gi in a as usize..b as usize {
-            let mut g = rec.groups[gi];
-            let node = g.node();
-            let x = node[0];
-            let id = base + x;
-            // SAFETY: T is f32; node `id`'s populations are in the view and written by
-            // no staging.
-            let p = unsafe { row.gather(f.cast(), id) };
-            let rho = if last.0 == id {
-                last.1
-            } else {
-                let rho = lanes512::RowLanes::density(p);
-                // SAFETY: node `id` belongs to this task's row.
-                unsafe { st.near_rho.write(id, rho) };
-                rho
-            };
-            last = (id, rho);
-            let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
-            let (moving, u) = (wall.moving, wall.velocity);
-            let f_out = lanes512::RowLanes::f_out::<L>(p);
-            // SAFETY: as in `stage_row`: the links' slots are written by these links
-            // alone; the group's f*_ī(x) and the spare values after them are in the
-            // record (`F_OUT_PAD`).
-            let bounced = unsafe {
-                lanes512::keep(f_out, g.mask, rec.f_out.as_mut_ptr().add(g.f_out as usize));
-                row.bounce::<L>(pops.ptr_mut().cast(), f_out, x, g.mask, moving, u, rho)
-            };
-            g.rho = rho;
-            rec.groups[gi].rho = rho;
-            if H::ACTIVE {
-                lanes512::store(f_out, &mut lanes.f_out);
-                lanes512::store(bounced, &mut lanes.bounced);
-                hand_over(hook, scratch, plane, st, &wall, &lanes, &g);
-            }
-        }
-        return;
-    }
     for gi in a as usize..b as usize {
-        let mut g = rec.groups[gi];
+        let g = rec.groups[gi];
         let node = g.node();
-        let x = node[0];
-        let id = base + x;
+        let id = base + node[0];
         // SAFETY: a slot of fluid node `id` of this row (asserted in the view), which no
         // staging writes.
         let column = |k: usize| unsafe { f.add(k * n + id).read() }.to_f64();
@@ -720,16 +664,18 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         };
         last = (id, rho);
         let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
-        let kept = &mut rec.f_out[g.f_out as usize..];
-        for (i, kept) in dirs(g.mask).zip(kept) {
-            let si = rows[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
-            *kept = column(L::OPP[i]);
+        let links = &mut rec.links[g.start as usize..g.end as usize];
+        for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
+            let i = l.dir as usize;
+            l.f_out = column(L::OPP[i]);
             // SAFETY: as in `stage_row`.
-            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, *kept, si) };
+            *v = unsafe { bounce_link::<L, T>(pops, &wall, rho, i, l.f_out, l.slot) };
         }
-        g.rho = rho;
         rec.groups[gi].rho = rho;
-        hand_over(hook, scratch, plane, st, &wall, &lanes, &g);
+        let links = &rec.links[g.start as usize..g.end as usize];
+        hand_over(
+            hook, scratch, plane, st, &wall, &bounced, node, g.body, rho, links,
+        );
     }
 }
 
@@ -762,7 +708,9 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     // SAFETY: plane z's record is this task's.
     let rec = unsafe { &mut *st.record.0.add(z) };
     let start = rec.groups.len() as u32;
-    let mut lanes = Lanes::default();
+    // The values that come back, per link of the open group (a node has at most Q − 1
+    // links).
+    let mut bounced = [0.0f64; Q_MAX];
     for x in 0..grid.nx {
         let id = base + x;
         // Links are set only at fluid nodes next to a solid.
@@ -777,84 +725,64 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         // SAFETY: node `id` belongs to this task's row.
         unsafe { st.near_rho.write(id, rho) };
         let node = [x, y, z];
-        // The open group: its body, wall and links.
-        let mut group = NodeLinks {
-            rho,
-            mask: 0,
-            body: FLUID,
-            f_out: 0,
-            node: node.map(|c| c as u16),
-        };
+        // The open group: its body, wall and first link.
+        let mut b = FLUID;
         let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
+        let mut first = rec.links.len();
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let si = rows[i] + Grid::wrap(x, -L::E[i][0], grid.nx);
+            let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
+            let si = rows[i] + xs;
             let owner_i = owner[si - i * n];
-            if owner_i != group.body {
-                if group.body != FLUID {
-                    rec.groups.push(group);
-                    hand_over(hook, scratch, plane, st, &wall, &lanes, &group);
+            if owner_i != b {
+                if b != FLUID {
+                    close_group(
+                        rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
+                    );
                 }
-                group.body = owner_i;
-                group.mask = 0;
-                group.f_out = rec.f_out.len() as u32;
-                wall = WallAt::new(&st.bodies[owner_i as usize], node, dims, H::ACTIVE);
+                b = owner_i;
+                wall = WallAt::new(&st.bodies[b as usize], node, dims, H::ACTIVE);
+                first = rec.links.len();
             }
             let f_out = column(L::OPP[i]);
-            rec.f_out.push(f_out);
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
-            unsafe { lanes.bounce::<L, T>(pops, &wall, rho, i, f_out, si) };
-            group.mask |= 1 << i;
+            bounced[rec.links.len() - first] =
+                unsafe { bounce_link::<L, T>(pops, &wall, rho, i, f_out, si as u32) };
+            rec.links.push(Relink {
+                slot: si as u32,
+                dir: i as u32,
+                f_out,
+            });
         }
-        rec.groups.push(group);
-        hand_over(hook, scratch, plane, st, &wall, &lanes, &group);
+        close_group(
+            rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
+        );
     }
     rec.rows[y] = (start, rec.groups.len() as u32);
-    rec.f_out.extend([0.0; F_OUT_PAD]);
 }
 
-/// Per direction i, the population that left a node towards the solid, f*_ī(x), and
-/// the value that comes back along i ([`LinkGroup::f_out`], [`LinkGroup::bounced`]).
-struct Lanes {
-    f_out: [f64; Q_MAX],
-    bounced: [f64; Q_MAX],
-}
-
-impl Default for Lanes {
-    fn default() -> Self {
-        Self {
-            f_out: [0.0; Q_MAX],
-            bounced: [0.0; Q_MAX],
-        }
-    }
-}
-
-impl Lanes {
-    /// Writes the value that comes back along link i into its solid slot `slot` and
-    /// keeps it in lane i, with f*_ī(x) = `f_out`: `f_out` plus the moving-wall term at
-    /// the node's density `rho` ([`WallAt::bounced`]). The one place both [`stage_row`]
-    /// and [`reuse_row`] form it, so that they give the same bits.
-    ///
-    /// # Safety
-    /// Slot `slot` is written by this link alone and no other task reads it meanwhile.
-    #[inline(always)]
-    unsafe fn bounce<L: Lattice, T: Real>(
-        &mut self,
-        pops: Pops<'_, T>,
-        wall: &WallAt,
-        rho: f64,
-        i: usize,
-        f_out: f64,
-        slot: usize,
-    ) {
-        let v = wall.bounced::<L>(rho, i, f_out);
-        // SAFETY: by the caller.
-        unsafe { pops.write(slot, T::from_f64(v)) };
-        self.f_out[i] = f_out;
-        self.bounced[i] = v;
-    }
+/// Writes the value that comes back along link i into its solid slot and returns it:
+/// f*_ī(x) = `f_out` plus the moving-wall term at the node's density `rho`
+/// ([`WallAt::bounced`]). The one place both [`stage_row`] and [`reuse_row`] form it, so
+/// that they give the same bits.
+///
+/// # Safety
+/// Slot `slot` is written by this link alone and no other task reads it meanwhile.
+#[inline(always)]
+unsafe fn bounce_link<L: Lattice, T: Real>(
+    pops: Pops<'_, T>,
+    wall: &WallAt,
+    rho: f64,
+    i: usize,
+    f_out: f64,
+    slot: u32,
+) -> f64 {
+    let v = wall.bounced::<L>(rho, i, f_out);
+    // SAFETY: by the caller.
+    unsafe { pops.write(slot as usize, T::from_f64(v)) };
+    v
 }
 
 /// Σ_k f*_k(x) of a node whose population k is `column(k)`, in four interleaved partial
@@ -869,31 +797,74 @@ fn node_density<L: Lattice>(column: impl Fn(usize) -> f64) -> f64 {
     (s[0] + s[1]) + (s[2] + s[3])
 }
 
-/// Hands `group` (the values that come back in `lanes`) to the hook.
+/// Records the group of links `first..` of node `node` towards body `b` and hands it to
+/// the hook.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn close_group<L: Lattice, T: Real, H: LinkHook<L, T>>(
+    rec: &mut LinkPlane,
+    hook: &H,
+    scratch: &mut H::Scratch,
+    plane: &mut H::Plane,
+    st: &Staging<'_>,
+    wall: &WallAt,
+    bounced: &[f64; Q_MAX],
+    node: [usize; 3],
+    b: u32,
+    rho: f64,
+    first: usize,
+) {
+    let end = rec.links.len();
+    rec.groups.push(NodeLinks {
+        node: node.map(|c| c as u16),
+        body: b,
+        rho,
+        start: first as u32,
+        end: end as u32,
+    });
+    hand_over(
+        hook,
+        scratch,
+        plane,
+        st,
+        wall,
+        bounced,
+        node,
+        b,
+        rho,
+        &rec.links[first..end],
+    );
+}
+
+/// Hands the group of `links` (node `node`, body `b`, the values that come back in
+/// `bounced`) to the hook.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn hand_over<L: Lattice, T: Real, H: LinkHook<L, T>>(
     hook: &H,
     scratch: &mut H::Scratch,
     plane: &mut H::Plane,
     st: &Staging<'_>,
     wall: &WallAt,
-    lanes: &Lanes,
-    group: &NodeLinks,
+    bounced: &[f64; Q_MAX],
+    node: [usize; 3],
+    b: u32,
+    rho: f64,
+    links: &[Relink],
 ) {
     if H::ACTIVE {
         hook.group(
             scratch,
             plane,
             &LinkGroup {
-                node: group.node(),
-                body: group.body,
-                rho: group.rho,
+                node,
+                body: b,
+                rho,
                 lever: wall.lever,
                 wall_velocity: wall.velocity,
-                omega: st.bodies[group.body as usize].omega,
-                mask: group.mask,
-                f_out: &lanes.f_out,
-                bounced: &lanes.bounced,
+                omega: st.bodies[b as usize].omega,
+                links,
+                bounced: &bounced[..links.len()],
                 gas: st.gas,
             },
         );

@@ -2,8 +2,6 @@
 //! pressure (density) face. Periodicity is the default everywhere else.
 
 pub mod bounce_back;
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-mod lanes512;
 pub mod moving_wall;
 pub mod pressure;
 
