@@ -731,33 +731,51 @@ unsafe fn node<L: Lattice, T: Real, const FORCING: u8, const SC: bool, const SOL
     }
 }
 
-/// Σ_i f_i of the W nodes whose population i starts at `src[at[i]]`, in direction order
-/// from 0.0 (as `node_psi` in [`psi_pass`]): in vector registers where the CPU has them.
+/// The ψ pass's chunks of W nodes along a row of `nx`: starts 1, 1 + W, … and a last one
+/// ending at nx − 1 (overlapping the one before), covering the interior 1..nx − 1.
+fn chunk_starts(nx: usize) -> Vec<usize> {
+    let mut starts = Vec::new();
+    let mut next = 1;
+    while next + 1 < nx {
+        let x0 = next.min(nx - 1 - W);
+        next = x0 + W;
+        starts.push(x0);
+    }
+    starts
+}
+
+/// For each chunk start x0 of `starts`, Σ_i f_i of the W nodes x0.. whose population i
+/// is at `src[base[i] + x]`, in direction order from 0.0 (as `node_psi` in
+/// [`psi_pass`]), into `out[x0..x0 + W]`: in vector registers where the CPU has them.
 ///
 /// # Safety
 /// `isa` is the caller's detection; no task writes the slots read.
 #[inline(always)]
-unsafe fn chunk_density<L: Lattice, T: Real>(
+unsafe fn row_density<L: Lattice, T: Real>(
     isa: Isa,
     src: Pops<'_, T>,
-    at: &[usize; Q_MAX],
-) -> [f64; W] {
+    base: &[usize; Q_MAX],
+    starts: &[usize],
+    out: &mut [f64],
+) {
     #[cfg(target_arch = "x86_64")]
     if isa != Isa::Portable {
         // SAFETY: by the caller.
-        return unsafe { vector::chunk_density::<L, T>(isa, src, at) };
+        return unsafe { vector::row_density::<L, T>(isa, src, base, starts, out) };
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = isa;
-    let mut acc = [0.0f64; W];
-    for i in 0..L::Q {
-        // SAFETY: by the caller.
-        let s = unsafe { src.slice(at[i], W) };
-        for l in 0..W {
-            acc[l] += s[l].to_f64();
+    for &x0 in starts {
+        let mut acc = [0.0f64; W];
+        for i in 0..L::Q {
+            // SAFETY: by the caller.
+            let s = unsafe { src.slice(base[i] + x0, W) };
+            for l in 0..W {
+                acc[l] += s[l].to_f64();
+            }
         }
+        out[x0..x0 + W].copy_from_slice(&acc);
     }
-    acc
 }
 
 /// Computes ψ(ρ) at every fluid node from the post-streaming density, and ψ_w at solid
@@ -785,6 +803,11 @@ pub(crate) fn psi_pass<
     let grid = inp.grid;
     let nxy = grid.nx * grid.ny;
     let isa = vector::isa();
+    let starts = if grid.nx >= W + 2 {
+        chunk_starts(grid.nx)
+    } else {
+        Vec::new()
+    };
     psi.par_chunks_mut(nxy)
         .enumerate()
         .map_init(
@@ -816,18 +839,14 @@ pub(crate) fn psi_pass<
                     // one by one below; bounce-back links pull the values staged in the
                     // solid slots. Solid nodes' values are replaced below.
                     if chunked {
-                        let mut next = 1;
-                        while next < grid.nx - 1 {
-                            let x0 = next.min(grid.nx - 1 - W);
-                            next = x0 + W;
-                            let mut at = [0usize; Q_MAX];
-                            for i in 0..L::Q {
-                                at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
-                            }
-                            // SAFETY: the slots this row pulls (`Pops`); `isa` detected.
-                            let acc = unsafe { chunk_density::<L, T>(isa, inp.src, &at) };
-                            rho_row[x0..x0 + W].copy_from_slice(&acc);
+                        // Population i of node x is at src_row[i] + x − e_ix (src_row[i] ≥
+                        // i n ≥ e_ix: not negative).
+                        let mut base = [0usize; Q_MAX];
+                        for i in 0..L::Q {
+                            base[i] = (src_row[i] as isize - L::E[i][0] as isize) as usize;
                         }
+                        // SAFETY: the slots this row pulls (`Pops`); `isa` detected.
+                        unsafe { row_density::<L, T>(isa, inp.src, &base, &starts, &mut rho_row) };
                     }
                     let psi_out = &mut plane[grid.nx * y..grid.nx * (y + 1)];
                     // The interior as computed by chunks, the ends (and rows too short for

@@ -493,76 +493,93 @@ pub(crate) fn ranges_in(mut starts: impl Iterator<Item = usize>, len: usize) -> 
     starts.all(|a| a.checked_add(LANES).is_some_and(|end| end <= len))
 }
 
-/// The density Σ_i f_i of [`LANES`] consecutive nodes whose population i starts at
-/// `src[at[i]]`, summed in direction order from 0.0 as the portable ψ pass does (the same
-/// bits), in AVX-512 or AVX2 registers: the ψ pass's chunks.
+/// The ψ pass's chunks of one row: for each chunk start x0 of `starts` (ascending, each
+/// chunk inside the row), the density Σ_i f_i of the [`LANES`] nodes x0.. whose
+/// population i is at `src[base[i] + x]`, into `out[x0..x0 + LANES]`, summed in
+/// direction order from 0.0 as the portable ψ pass does (the same bits), in AVX-512 or
+/// AVX2 registers. One call and one bounds check per row instead of per chunk (the
+/// chunks' offsets were worked out afresh for every chunk: 10 M instructions per step
+/// of `bench coupled`'s 560 M, session 29's counts).
 ///
 /// # Safety
 /// `isa` is not [`Isa::Portable`] and the CPU has it; no task writes the slots read.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-pub(crate) unsafe fn chunk_density<L: Lattice, T: Real>(
+pub(crate) unsafe fn row_density<L: Lattice, T: Real>(
     isa: Isa,
     src: Pops<'_, T>,
-    at: &[usize; Q_MAX],
-) -> [f64; LANES] {
+    base: &[usize; Q_MAX],
+    starts: &[usize],
+    out: &mut [f64],
+) {
     debug_assert_ne!(isa, Isa::Portable);
-    assert!(at[..L::Q].iter().all(|&a| a + LANES <= src.len()));
+    let Some(&last) = starts.last() else {
+        return;
+    };
+    assert!(starts.windows(2).all(|w| w[0] <= w[1]) && last + LANES <= out.len());
+    assert!(ranges_in(base[..L::Q].iter().map(|&b| b + last), src.len()));
     // SAFETY: the ISA's instructions (by the caller: AVX-512F and VL, or AVX2, which
-    // every vector ISA here has); in bounds (checked).
+    // every vector ISA here has); in bounds (checked: the offsets grow with x0).
     unsafe {
         if isa == Isa::Avx512 {
-            density_avx512::<L, T>(src, at)
+            density_avx512::<L, T>(src, base, starts, out)
         } else {
-            density_avx2::<L, T>(src, at)
+            density_avx2::<L, T>(src, base, starts, out)
         }
     }
 }
 
-/// [`chunk_density`]'s body with AVX-512: the eight lanes in one register (the same
+/// [`row_density`]'s body with AVX-512: the eight lanes in one register (the same
 /// additions lane by lane as [`density_avx2`]'s two halves).
 ///
 /// # Safety
-/// As [`chunk_density`], with the ranges in bounds; AVX-512F and VL.
+/// As [`row_density`], with the ranges in bounds; AVX-512F and VL.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl")]
 unsafe fn density_avx512<L: Lattice, T: Real>(
     src: Pops<'_, T>,
-    at: &[usize; Q_MAX],
-) -> [f64; LANES] {
-    // SAFETY: AVX-512F and VL (this function's features); in bounds, by the caller.
-    unsafe {
-        let mut acc = __m512d::splat(0.0);
-        unrolled!(i in 0..L::Q => {
-            acc = acc.add(__m512d::load(src.ptr().add(at[i])));
-        });
-        let mut out = [0.0; LANES];
-        acc.spill(&mut out);
-        out
+    base: &[usize; Q_MAX],
+    starts: &[usize],
+    out: &mut [f64],
+) {
+    for &x0 in starts {
+        // SAFETY: AVX-512F and VL (this function's features); in bounds, by the caller.
+        unsafe {
+            let mut acc = __m512d::splat(0.0);
+            unrolled!(i in 0..L::Q => {
+                acc = acc.add(__m512d::load(src.ptr().add(base[i] + x0)));
+            });
+            acc.spill(&mut out[x0..x0 + LANES]);
+        }
     }
 }
 
-/// [`chunk_density`]'s body.
+/// [`row_density`]'s body.
 ///
 /// # Safety
-/// As [`chunk_density`], with the ranges in bounds; AVX2.
+/// As [`row_density`], with the ranges in bounds; AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn density_avx2<L: Lattice, T: Real>(src: Pops<'_, T>, at: &[usize; Q_MAX]) -> [f64; LANES] {
-    // SAFETY: AVX2 (this function's feature); in bounds, by the caller.
-    unsafe {
-        let mut acc = [__m256d::splat(0.0); 2];
-        unrolled!(i in 0..L::Q => {
-            let p = src.ptr().add(at[i]);
-            for (h, a) in acc.iter_mut().enumerate() {
-                *a = a.add(__m256d::load(p.add(h * __m256d::LANES)));
+unsafe fn density_avx2<L: Lattice, T: Real>(
+    src: Pops<'_, T>,
+    base: &[usize; Q_MAX],
+    starts: &[usize],
+    out: &mut [f64],
+) {
+    for &x0 in starts {
+        // SAFETY: AVX2 (this function's feature); in bounds, by the caller.
+        unsafe {
+            let mut acc = [__m256d::splat(0.0); 2];
+            unrolled!(i in 0..L::Q => {
+                let p = src.ptr().add(base[i] + x0);
+                for (h, a) in acc.iter_mut().enumerate() {
+                    *a = a.add(__m256d::load(p.add(h * __m256d::LANES)));
+                }
+            });
+            for (h, a) in acc.iter().enumerate() {
+                a.spill(&mut out[x0 + h * __m256d::LANES..]);
             }
-        });
-        let mut out = [0.0; LANES];
-        for (h, a) in acc.iter().enumerate() {
-            a.spill(&mut out[h * __m256d::LANES..]);
         }
-        out
     }
 }
 
