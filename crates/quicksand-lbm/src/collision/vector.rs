@@ -529,8 +529,7 @@ pub(crate) unsafe fn row_density<L: Lattice, T: Real>(
     }
 }
 
-/// [`row_density`]'s body with AVX-512: the eight lanes in one register (the same
-/// additions lane by lane as [`density_avx2`]'s two halves).
+/// [`row_density`]'s body with AVX-512: each chunk's eight lanes in one register.
 ///
 /// # Safety
 /// As [`row_density`], with the ranges in bounds; AVX-512F and VL.
@@ -542,19 +541,11 @@ unsafe fn density_avx512<L: Lattice, T: Real>(
     starts: &[usize],
     out: &mut [f64],
 ) {
-    for &x0 in starts {
-        // SAFETY: AVX-512F and VL (this function's features); in bounds, by the caller.
-        unsafe {
-            let mut acc = __m512d::splat(0.0);
-            unrolled!(i in 0..L::Q => {
-                acc = acc.add(__m512d::load(src.ptr().add(base[i] + x0)));
-            });
-            acc.spill(&mut out[x0..x0 + LANES]);
-        }
-    }
+    // SAFETY: AVX-512F and VL (this function's features); in bounds, by the caller.
+    unsafe { densities::<__m512d, L, T, 1>(src, base, starts, out) }
 }
 
-/// [`row_density`]'s body.
+/// [`row_density`]'s body with AVX2: each chunk in two registers.
 ///
 /// # Safety
 /// As [`row_density`], with the ranges in bounds; AVX2.
@@ -566,18 +557,38 @@ unsafe fn density_avx2<L: Lattice, T: Real>(
     starts: &[usize],
     out: &mut [f64],
 ) {
+    // SAFETY: AVX2 (this function's feature); in bounds, by the caller.
+    unsafe { densities::<__m256d, L, T, 2>(src, base, starts, out) }
+}
+
+/// The chunks' densities in `H` registers of `V` per chunk of [`LANES`] nodes: each
+/// direction added to every register in turn, so each lane sums in direction order from
+/// 0.0, the portable ψ pass's order (the same bits for every `V`).
+///
+/// # Safety
+/// As [`row_density`], with the ranges in bounds; the CPU has `V`'s instruction set
+/// (`inline(always)`: compiled with the features of the per-ISA caller).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn densities<V: Vector, L: Lattice, T: Real, const H: usize>(
+    src: Pops<'_, T>,
+    base: &[usize; Q_MAX],
+    starts: &[usize],
+    out: &mut [f64],
+) {
+    const { assert!(H * V::LANES == LANES) };
     for &x0 in starts {
-        // SAFETY: AVX2 (this function's feature); in bounds, by the caller.
+        // SAFETY: `V`'s instruction set, by the caller; in bounds, by the caller.
         unsafe {
-            let mut acc = [__m256d::splat(0.0); 2];
+            let mut acc = [V::splat(0.0); H];
             unrolled!(i in 0..L::Q => {
                 let p = src.ptr().add(base[i] + x0);
                 for (h, a) in acc.iter_mut().enumerate() {
-                    *a = a.add(__m256d::load(p.add(h * __m256d::LANES)));
+                    *a = a.add(V::load(p.add(h * V::LANES)));
                 }
             });
             for (h, a) in acc.iter().enumerate() {
-                a.spill(&mut out[x0 + h * __m256d::LANES..]);
+                a.spill(&mut out[x0 + h * V::LANES..x0 + (h + 1) * V::LANES]);
             }
         }
     }
@@ -1411,6 +1422,20 @@ mod tests {
     use crate::forcing::{EDM, GUO, NONE, SHIFT};
     use crate::lattice::{D3Q15, D3Q19, D3Q27};
 
+    /// The vector ISAs this CPU has, narrowest first.
+    fn vector_isas() -> Vec<Isa> {
+        let mut isas = Vec::new();
+        if std::arch::is_x86_feature_detected!("avx2") {
+            isas.push(Isa::Avx2);
+        }
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            isas.push(Isa::Avx512);
+        }
+        isas
+    }
+
     /// Uniform in [0, 1): xorshift64*, enough to spread test inputs.
     fn uniform(s: &mut u64) -> f64 {
         *s ^= *s >> 12;
@@ -1490,15 +1515,7 @@ mod tests {
 
     #[test]
     fn vector_kernels_give_the_portable_kernels_bits() {
-        let mut isas = Vec::new();
-        if std::arch::is_x86_feature_detected!("avx2") {
-            isas.push(Isa::Avx2);
-        }
-        if std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-        {
-            isas.push(Isa::Avx512);
-        }
+        let isas = vector_isas();
         if isas.is_empty() {
             eprintln!("no AVX2 or AVX-512 on this CPU: the vector kernels are not used here");
             return;
@@ -1526,6 +1543,53 @@ mod tests {
                 same::<D3Q19, GUO, f32>(rates, isa);
                 same::<D3Q27, EDM, f32>(rates, isa);
             }
+        }
+    }
+
+    /// [`row_density`] in each vector ISA this CPU has against the portable sum in
+    /// direction order from 0.0 (the ψ pass's `node_psi`): exactly equal, since every
+    /// lane adds the same values in the same order. Rows of 8 to 40 nodes, chunk starts
+    /// as the ψ pass lays them (the last one clamped), sources with spread magnitudes so
+    /// that another order of the additions would round differently.
+    fn row_density_same<L: Lattice, T: Real>(isa: Isa, rng: &mut u64) {
+        for nx in [8, 9, 16, 23, 40] {
+            let len = L::Q * (nx + 8) + 5;
+            let mut f: Vec<T> = (0..len)
+                .map(|k| T::from_f64((1.0 + (k % 7) as f64 * 1e3) * uniform(rng)))
+                .collect();
+            let mut base = [0; Q_MAX];
+            for (i, b) in base.iter_mut().enumerate().take(L::Q) {
+                *b = i * (nx + 8) + (i % 5);
+            }
+            let mut starts: Vec<usize> = (0..nx.saturating_sub(LANES - 1)).step_by(LANES).collect();
+            if nx % LANES != 0 {
+                starts.push(nx - LANES);
+            }
+            let mut out = vec![f64::NAN; nx];
+            // SAFETY: `isa` detected by the caller; the ranges lie in `f` (the last chunk
+            // ends at nx, base[i] + nx < len) — `row_density` checks them.
+            unsafe { row_density::<L, T>(isa, Pops::new(&mut f), &base, &starts, &mut out) };
+            for &x0 in &starts {
+                for x in x0..x0 + LANES {
+                    let mut sum = 0.0f64;
+                    for b in &base[..L::Q] {
+                        sum += f[b + x].to_f64();
+                    }
+                    assert_eq!(out[x].to_bits(), sum.to_bits(), "{isa:?} nx {nx} x {x}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn row_density_gives_the_portable_sums_bits() {
+        let mut rng = 0x9e37_79b9_7f4a_7c15;
+        let isas = vector_isas();
+        for isa in isas {
+            row_density_same::<D3Q15, f64>(isa, &mut rng);
+            row_density_same::<D3Q15, f32>(isa, &mut rng);
+            row_density_same::<D3Q19, f32>(isa, &mut rng);
+            row_density_same::<D3Q27, f64>(isa, &mut rng);
         }
     }
 }
