@@ -21,23 +21,34 @@ use crate::equilibrium::feq_i;
 use crate::grid::Grid;
 use crate::lattice::Lattice;
 use crate::real::Real;
+use crate::stream_collide::Pops;
 
-/// Overwrites the top layer of `f` (SoA post-collision populations) for density `rho_b`.
+use rayon::prelude::*;
+
+/// Overwrites the top layer of `f` (SoA post-collision populations) for density `rho_b`,
+/// rows y in parallel (each node's values depend on its own column alone, so the result
+/// does not depend on the thread count; serial, this pass was 2.4 % of a `bench coupled`
+/// step's instructions, run on one core while the other waited).
 pub(crate) fn apply_top<L: Lattice, T: Real>(grid: &Grid, f: &mut [T], owner: &[u32], rho_b: f64) {
     let n = grid.n();
+    assert!(f.len() == L::Q * n && owner.len() == n && grid.nz >= 2);
     let zt = grid.nz - 1;
     let zb = grid.nz - 2;
-    for y in 0..grid.ny {
+    let pops = Pops::new(f);
+    (0..grid.ny).into_par_iter().for_each(|y| {
         for x in 0..grid.nx {
             let top = grid.idx(x, y, zt);
             let nb = grid.idx(x, y, zb);
             if owner[top] != FLUID || owner[nb] != FLUID {
                 continue;
             }
+            // SAFETY: row y's slots of planes zb (read) and zt (written) are this task's
+            // alone; no task writes plane zb.
+            let below = |i: usize| unsafe { pops.get(i * n + nb) }.to_f64();
             let mut rho = 0.0;
             let mut j = [0.0; 3];
             for i in 0..L::Q {
-                let v = f[i * n + nb].to_f64();
+                let v = below(i);
                 rho += v;
                 for c in 0..3 {
                     j[c] += L::E[i][c] as f64 * v;
@@ -46,9 +57,11 @@ pub(crate) fn apply_top<L: Lattice, T: Real>(grid: &Grid, f: &mut [T], owner: &[
             let u = [j[0] / rho, j[1] / rho, j[2] / rho];
             let u_b = [u[0], u[1], 0.0];
             for i in 0..L::Q {
-                let neq = f[i * n + nb].to_f64() - feq_i::<L>(i, rho, u);
-                f[i * n + top] = T::from_f64(feq_i::<L>(i, rho_b, u_b) + neq);
+                let neq = below(i) - feq_i::<L>(i, rho, u);
+                let v = T::from_f64(feq_i::<L>(i, rho_b, u_b) + neq);
+                // SAFETY: as above.
+                unsafe { pops.write(i * n + top, v) };
             }
         }
-    }
+    });
 }
