@@ -33,6 +33,7 @@ use crate::fluid::FluidParams;
 use crate::forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
+use crate::memory::node_vec;
 use crate::real::Real;
 use crate::stream_collide::{chunks, collide_node, ends_batch_closes, Pops, RowEnds, SyncPtr};
 
@@ -131,9 +132,9 @@ impl<L: Lattice, T: Real> AaFluid<L, T> {
             grid,
             params,
             rates: params.collision.rates(),
-            f: vec![T::default(); L::Q * n],
+            f: node_vec(L::Q * n, T::default()),
             psi: if params.shan_chen.is_some() {
-                vec![0.0; n]
+                node_vec(n, 0.0)
             } else {
                 Vec::new()
             },

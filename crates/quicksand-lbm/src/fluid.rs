@@ -9,6 +9,7 @@ use crate::error::LbmError;
 use crate::forcing::{self, Forcing};
 use crate::grid::Grid;
 use crate::lattice::{Lattice, CS2, Q_MAX};
+use crate::memory::node_vec;
 use crate::multiphase::eos::Potential;
 use crate::real::Real;
 use crate::stream_collide::{self, Moments, Pops, StepInput};
@@ -209,18 +210,18 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             grid,
             params,
             rates: params.collision.rates(),
-            f: vec![T::default(); L::Q * n],
-            owner: vec![FLUID; n],
+            f: node_vec(L::Q * n, T::default()),
+            owner: node_vec(n, FLUID),
             bodies: vec![BodyMotion::STATIC],
             steps: 0,
-            f_next: vec![T::default(); L::Q * n],
+            f_next: node_vec(L::Q * n, T::default()),
             psi: if params.shan_chen.is_some() {
-                vec![0.0; n]
+                node_vec(n, 0.0)
             } else {
                 Vec::new()
             },
-            flags: vec![stream_collide::PLAIN; n],
-            links: vec![0; n],
+            flags: node_vec(n, stream_collide::PLAIN),
+            links: node_vec(n, 0),
             row_flagged: vec![false; grid.rows()],
             changed: Vec::new(),
             all_dirty: true,
@@ -228,12 +229,12 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             restage: false,
             staging_busy_s: 0.0,
             planes_staged: [0; 3],
-            near_rho: vec![0.0; n],
+            near_rho: node_vec(n, 0.0),
             staged_links: vec![LinkPlane::default(); grid.nz],
             staged_bodies: Vec::new(),
             reuse_records: true,
-            rho: vec![0.0; n],
-            u: vec![[0.0; 3]; n],
+            rho: node_vec(n, 0.0),
+            u: node_vec(n, [0.0; 3]),
             gas: params
                 .shan_chen
                 .and_then(|s| s.gas)

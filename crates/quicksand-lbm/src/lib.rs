@@ -20,6 +20,7 @@ pub mod fluid;
 pub mod forcing;
 pub mod grid;
 pub mod lattice;
+mod memory;
 pub mod multiphase;
 pub mod prefetch;
 pub mod real;

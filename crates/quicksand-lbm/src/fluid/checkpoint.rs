@@ -157,15 +157,17 @@ impl<L: Lattice, T: Real> Fluid<L, T> {
             None => None,
         };
         self.steps = steps;
-        self.f = f;
-        self.owner = owner;
+        // Copied into the fluid's own arrays (the lengths checked above), which keep
+        // their memory and its huge-page advice (`crate::memory`).
+        self.f.copy_from_slice(&f);
+        self.owner.copy_from_slice(&owner);
         self.bodies = bodies;
-        self.rho = rho;
-        self.u = u;
-        self.psi = psi;
+        self.rho.copy_from_slice(&rho);
+        self.u.copy_from_slice(&u);
+        self.psi.copy_from_slice(&psi);
         if let (Some(state), Some((f, rho))) = (self.gas.as_mut(), gas) {
-            state.f = f;
-            state.rho = rho;
+            state.f.copy_from_slice(&f);
+            state.rho.copy_from_slice(&rho);
         }
         // Scratch: every flag recomputed from the restored owners.
         self.changed.clear();

@@ -32,6 +32,7 @@ use crate::boundary::FLUID;
 use crate::equilibrium::feq;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
+use crate::memory::node_vec;
 use crate::real::Real;
 use crate::stream_collide::{Pops, SyncPtr};
 
@@ -57,10 +58,10 @@ impl<T: Real> GasState<T> {
     pub(crate) fn new(q: usize, grid: &Grid) -> Self {
         let n = grid.n();
         Self {
-            f: vec![T::default(); q * n],
-            f_next: vec![T::default(); q * n],
-            rho: vec![0.0; n],
-            near_rho: vec![0.0; n],
+            f: node_vec(q * n, T::default()),
+            f_next: node_vec(q * n, T::default()),
+            rho: node_vec(n, 0.0),
+            near_rho: node_vec(n, 0.0),
             staged_links: vec![LinkPlane::default(); grid.nz],
         }
     }
