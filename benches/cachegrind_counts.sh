@@ -8,14 +8,19 @@
 #   thread and prints (B − A) / (STEPS_B − STEPS_A): the set-up's counts cancel. FUNCTION
 #   (default psi_pass) selects the function whose source lines are listed (LINES, 30).
 #
-# valgrind 3.19 has no AVX-512, so the binary is built for x86-64-v3 (AVX2) in its own
-# target directory (target/cachegrind-v3); the kernels' run-time detection then picks
-# AVX2 under valgrind. Needs valgrind and python3.
+# valgrind 3.19 has no AVX-512, so the binary is built for another CPU level in its own
+# target directory (target/cachegrind-LEVEL); the kernels' run-time detection then picks
+# AVX2 under valgrind. LEVEL is CG_CPU, default x86-64-v2 (SSE4.2 outside the kernels):
+# an x86-64-v3 build (sessions 29-30's counts) can hold the VEX register form of vmovq,
+# which valgrind 3.19 cannot decode ("unhandled instruction bytes: 0xC5 0x79 0xD6",
+# session 31's build). Compare counts only between builds of one LEVEL. Needs valgrind
+# and python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 A=${1:-3}; B=${2:-9}; FN=${3:-psi_pass}; LINES=${4:-30}
-TD=target/cachegrind-v3
-CARGO_TARGET_DIR=$TD RUSTFLAGS="-C target-cpu=x86-64-v3" cargo build --release -q -p quicksand
+CG_CPU=${CG_CPU:-x86-64-v2}
+TD=target/cachegrind-${CG_CPU#x86-64-}
+CARGO_TARGET_DIR=$TD RUSTFLAGS="-C target-cpu=$CG_CPU" cargo build --release -q -p quicksand
 OUT=$(mktemp -d)
 for s in "$A" "$B"; do
   # The bench exits non-zero when a check (coupling_fraction <= 0.5) fails; its counts
