@@ -583,6 +583,10 @@ unsafe fn densities<V: Vector, L: Lattice, T: Real, const H: usize>(
             let mut acc = [V::splat(0.0); H];
             unrolled!(i in 0..L::Q => {
                 let p = src.ptr().add(base[i] + x0);
+                // A few lines ahead in each of the Q streams, as the fluid kernel does
+                // (without its prefetches the kernel ran at 0.45-0.7 of its speed here,
+                // session 31): the hardware prefetchers do not follow this many.
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(PREFETCH / T::BYTES).cast::<i8>());
                 for (h, a) in acc.iter_mut().enumerate() {
                     *a = a.add(V::load(p.add(h * V::LANES)));
                 }
