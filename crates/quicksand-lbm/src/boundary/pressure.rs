@@ -19,7 +19,7 @@
 use super::FLUID;
 use crate::equilibrium::feq_i;
 use crate::grid::Grid;
-use crate::lattice::Lattice;
+use crate::lattice::{Lattice, Q_MAX};
 use crate::real::Real;
 use crate::stream_collide::Pops;
 
@@ -42,13 +42,17 @@ pub(crate) fn apply_top<L: Lattice, T: Real>(grid: &Grid, f: &mut [T], owner: &[
             if owner[top] != FLUID || owner[nb] != FLUID {
                 continue;
             }
-            // SAFETY: row y's slots of planes zb (read) and zt (written) are this task's
-            // alone; no task writes plane zb.
-            let below = |i: usize| unsafe { pops.get(i * n + nb) }.to_f64();
+            // The node below's populations, read once for its moments and its
+            // non-equilibrium parts.
+            let mut below = [0.0f64; Q_MAX];
+            for (i, b) in below.iter_mut().enumerate().take(L::Q) {
+                // SAFETY: row y's slots of planes zb (read) and zt (written) are this
+                // task's alone; no task writes plane zb.
+                *b = unsafe { pops.get(i * n + nb) }.to_f64();
+            }
             let mut rho = 0.0;
             let mut j = [0.0; 3];
-            for i in 0..L::Q {
-                let v = below(i);
+            for (i, &v) in below.iter().enumerate().take(L::Q) {
                 rho += v;
                 for c in 0..3 {
                     j[c] += L::E[i][c] as f64 * v;
@@ -57,9 +61,9 @@ pub(crate) fn apply_top<L: Lattice, T: Real>(grid: &Grid, f: &mut [T], owner: &[
             let u = [j[0] / rho, j[1] / rho, j[2] / rho];
             let u_b = [u[0], u[1], 0.0];
             for i in 0..L::Q {
-                let neq = below(i) - feq_i::<L>(i, rho, u);
+                let neq = below[i] - feq_i::<L>(i, rho, u);
                 let v = T::from_f64(feq_i::<L>(i, rho_b, u_b) + neq);
-                // SAFETY: as above.
+                // SAFETY: as above (plane zt of row y).
                 unsafe { pops.write(i * n + top, v) };
             }
         }
