@@ -10,9 +10,7 @@
 //!   figures include the bubbles' two, one panel per band.
 //! - The keys it needs are checked, each error naming its key.
 
-mod common;
-
-use common::{assert_same_outputs, tiny, tmp_dir};
+use crate::common::{assert_same_outputs, tiny, tmp_dir};
 use quicksand_scenario::config::Config;
 use quicksand_scenario::output::{draw_run, Series};
 use quicksand_scenario::run::{self, Control, RunError};

@@ -5,9 +5,7 @@
 //! accelerations and the implicit drag −ζv (neither in the balance) — small in a settled
 //! deposit. A saturated deposit has no gas in its pores.
 
-mod common;
-
-use common::{tiny, tmp_dir};
+use crate::common::{tiny, tmp_dir};
 use quicksand_scenario::run::{self, profile::PROFILE_FILE};
 
 #[test]

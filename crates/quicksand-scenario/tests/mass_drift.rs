@@ -3,11 +3,9 @@
 //! bubbles. A tiny desaturated run: its first health sample, a few LBM steps after the
 //! placement, must show a drift far below the bubbles' own mass deficit.
 
-mod common;
-
 use std::fs;
 
-use common::{tiny, tmp_dir};
+use crate::common::{tiny, tmp_dir};
 use quicksand_scenario::run;
 
 #[test]

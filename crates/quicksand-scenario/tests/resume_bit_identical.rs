@@ -5,14 +5,12 @@
 //! when the newest checkpoint is corrupted (the older valid one is used, and the refused one
 //! reported and set aside).
 
-mod common;
-
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
-use common::{
+use crate::common::{
     assert_same_outputs, flip_a_bit, rows, tiny, tiny_stopped_after, tmp_dir, TINY_STEPS,
 };
 use quicksand_scenario::checkpoint::{checkpoint_path, list_checkpoints};

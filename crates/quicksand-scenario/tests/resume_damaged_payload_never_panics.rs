@@ -3,11 +3,9 @@
 //! `run::resume` with an error naming the file — the run-state, coupling, fluid and grain
 //! decoders all fail cleanly, never panic, and leave the series untouched.
 
-mod common;
-
 use std::fs;
 
-use common::stopped_after_3_steps;
+use crate::common::stopped_after_3_steps;
 use quicksand_scenario::checkpoint::{checkpoint_path, encode, read_verified};
 use quicksand_scenario::run::{self, Control};
 use rand::{Rng, SeedableRng};

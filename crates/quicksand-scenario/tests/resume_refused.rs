@@ -3,11 +3,9 @@
 //! run whose only checkpoint is corrupted, one whose `config.toml` was edited since its
 //! checkpoints were written, and a directory that is not a run.
 
-mod common;
-
 use std::fs;
 
-use common::{flip_a_bit, stopped_after_3_steps, tmp_dir};
+use crate::common::{flip_a_bit, stopped_after_3_steps, tmp_dir};
 use quicksand_scenario::checkpoint::{checkpoint_path, CheckpointError};
 use quicksand_scenario::run::{self, Control, RunError};
 

@@ -3,12 +3,10 @@
 //! health at every step instead of every 50 changes nothing (moments are only recorded,
 //! never fed back into the populations).
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use common::{assert_same_outputs, tiny, tmp_dir};
+use crate::common::{assert_same_outputs, tiny, tmp_dir};
 use quicksand_scenario::run;
 
 fn first() -> &'static Path {

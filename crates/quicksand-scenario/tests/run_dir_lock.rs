@@ -3,14 +3,12 @@
 //! [`RunError::Locked`], naming the directory and the holder, and changes no byte of
 //! anything in it; once the holder is gone, the `.lock` file it left behind blocks nothing.
 
-mod common;
-
 use std::collections::BTreeMap;
 use std::fs::{self, File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use common::{stopped_after_3_steps, tiny, tmp_dir};
+use crate::common::{stopped_after_3_steps, tiny, tmp_dir};
 use quicksand_scenario::run::{self, Control, RunError, LOCK_FILE};
 
 /// Every file under `dir`, by relative path, with its bytes.
@@ -82,7 +80,7 @@ fn a_locked_directory_refuses_a_run_and_a_resume_and_keeps_every_byte() {
     // The holder ends (as a crashed one would): its lock file is left, and blocks nothing.
     drop(lock);
     let s = run::resume(&dir, &mut |_| {}, &Control::default()).unwrap();
-    assert_eq!(s.lbm_steps, common::TINY_STEPS);
+    assert_eq!(s.lbm_steps, crate::common::TINY_STEPS);
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -103,6 +101,6 @@ fn a_run_in_progress_holds_its_directory() {
             .contains(&format!("pid {} on", std::process::id())),
         "{e}"
     );
-    assert_eq!(first.unwrap().lbm_steps, common::TINY_STEPS);
+    assert_eq!(first.unwrap().lbm_steps, crate::common::TINY_STEPS);
     let _ = fs::remove_dir_all(&dir);
 }

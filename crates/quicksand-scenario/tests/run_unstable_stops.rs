@@ -7,9 +7,7 @@
 //! an uninterrupted run sampled up to step 12 and the largest after it, the limit is first
 //! exceeded after the step-12 checkpoint (the fluid speeds up as the base motion ramps up).
 
-mod common;
-
-use common::{tiny, tmp_dir};
+use crate::common::{tiny, tmp_dir};
 use quicksand_scenario::checkpoint::list_checkpoints;
 use quicksand_scenario::output::series::names;
 use quicksand_scenario::output::{Quantity, Series};

@@ -4,11 +4,9 @@
 //! written; no checkpoint or series exists, and a resume of the directory is refused with
 //! a clear error rather than continuing from nothing.
 
-mod common;
-
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use common::{tiny, tmp_dir};
+use crate::common::{tiny, tmp_dir};
 use quicksand_scenario::run::{self, Control, RunError};
 
 /// Runs the tiny scenario, raising the stop flag at the first progress report for which

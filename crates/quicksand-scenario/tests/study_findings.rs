@@ -3,9 +3,7 @@
 //! APPLICABLE when the study lacks (or lost to a failure) a scenario the finding needs.
 //! Checked on synthetic summaries, each verdict both ways.
 
-mod common;
-
-use common::{done, failed};
+use crate::common::{done, failed};
 use quicksand_scenario::study::findings::{evaluate, Finding};
 use quicksand_scenario::study::{MemberOutcome, Verdict};
 

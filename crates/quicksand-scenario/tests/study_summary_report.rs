@@ -5,9 +5,7 @@
 //! report.md holds every scenario's settings, the key numbers, the verdicts and relative
 //! links to the figures.
 
-mod common;
-
-use common::{done, failed, DEPTHS};
+use crate::common::{done, failed, DEPTHS};
 use quicksand_scenario::study::{findings, report, summary_json, StudyOutcome};
 
 fn outcome() -> StudyOutcome {

@@ -10,11 +10,9 @@
 //! lbm, dem and coupling crates' own thread_count_determinism tests). A difference here
 //! is a new order-dependent reduction to find, not round-off to tolerate.
 
-mod common;
-
 use std::path::Path;
 
-use common::{assert_same_outputs, tiny, tmp_dir};
+use crate::common::{assert_same_outputs, tiny, tmp_dir};
 use quicksand_scenario::run;
 
 fn run_with(threads: usize, name: &str) -> std::path::PathBuf {
