@@ -16,6 +16,7 @@ use crate::fluid::{Fluid, FluidParams, ShanChen};
 use crate::forcing::Forcing;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, LatticeKind};
+use crate::memory::node_vec;
 use crate::multiphase::eos::Potential;
 use crate::real::Real;
 
@@ -97,9 +98,11 @@ fn triad_chunk(a: &mut [f64], b: &[f64], c: &[f64], s: f64) {
 /// Measured memory bandwidth in GB/s (best of several triads over `mib` MiB per array).
 pub fn triad_bandwidth_gbs(mib: usize) -> f64 {
     let n = mib * 1024 * 1024 / 8;
-    let mut a = vec![0.0f64; n];
-    let b = vec![1.0f64; n];
-    let c = vec![2.0f64; n];
+    // On transparent huge pages where the system allows them, as the fluids' arrays are
+    // (`memory::node_vec`): the roofline and the kernels then see the same pages.
+    let mut a = node_vec(n, 0.0f64);
+    let b = node_vec(n, 1.0f64);
+    let c = node_vec(n, 2.0f64);
     let chunk = 1 << 16;
     let mut best = 0.0f64;
     for rep in 0..6 {

@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 
 use crate::boundary::bounce_back::{
-    restage_row, source_rows, stage_or_reuse_row, LinkHook, PsiRow, Restaging, Staging,
+    restage_row, source_rows, stage_or_reuse_row, HookAt, LinkHook, PsiRow, Restaging, Staging,
 };
 
 use crate::boundary::FLUID;
@@ -822,11 +822,15 @@ pub(crate) fn psi_pass<
                 for y in 0..grid.ny {
                     if inp.row_flagged[grid.row(y, z)] {
                         let t = clock::ticks();
+                        let at = HookAt {
+                            hook,
+                            scratch: &mut *scratch,
+                            plane: &mut out,
+                        };
                         // SAFETY: the row's own links (see `step`).
                         unsafe {
                             stage_or_reuse_row::<L, T, H>(
-                                reuse, &grid, inp.src, inp.owner, staging, hook, scratch, &mut out,
-                                y, z,
+                                reuse, &grid, inp.src, inp.owner, staging, at, y, z,
                             )
                         };
                         staged += clock::since(t);

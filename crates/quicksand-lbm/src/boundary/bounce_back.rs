@@ -551,11 +551,14 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
                 let reuse = unsafe { st.begin_plane(z, grid.ny) };
                 for y in 0..grid.ny {
                     if row_flagged[grid.row(y, z)] {
+                        let at = HookAt {
+                            hook,
+                            scratch: &mut *scratch,
+                            plane: &mut plane,
+                        };
                         // SAFETY: rows write disjoint slots and read only fluid nodes.
                         unsafe {
-                            stage_or_reuse_row::<L, T, H>(
-                                reuse, grid, pops, owner, st, hook, scratch, &mut plane, y, z,
-                            )
+                            stage_or_reuse_row::<L, T, H>(reuse, grid, pops, owner, st, at, y, z)
                         };
                     }
                 }
@@ -565,6 +568,24 @@ pub(crate) fn stage<L: Lattice, T: Real, H: LinkHook<L, T>>(
             },
         )
         .collect()
+}
+
+/// Where a staging hands its groups of links: the hook, with the scratch of the thread
+/// and the result of the plane it works into.
+pub(crate) struct HookAt<'h, L: Lattice, T: Real, H: LinkHook<L, T>> {
+    pub hook: &'h H,
+    pub scratch: &'h mut H::Scratch,
+    pub plane: &'h mut H::Plane,
+}
+
+/// The group of links being staged: fluid node `node`, the owner `body` of its links'
+/// solid nodes, the node's density and the body's wall as seen from the node.
+#[derive(Debug, Clone, Copy)]
+struct OpenGroup {
+    node: [usize; 3],
+    body: u32,
+    rho: f64,
+    wall: WallAt,
 }
 
 /// [`reuse_row`] when `reuse` (the plane's record is current) and the row's record is
@@ -580,9 +601,7 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     pops: Pops<'_, T>,
     owner: &[u32],
     st: &Staging<'_>,
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
+    at: HookAt<'_, L, T, H>,
     y: usize,
     z: usize,
 ) {
@@ -605,9 +624,9 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     // SAFETY: by the caller.
     unsafe {
         if fresh {
-            stage_row::<L, T, H>(grid, pops, owner, st, hook, scratch, plane, y, z)
+            stage_row::<L, T, H>(grid, pops, owner, st, at, y, z)
         } else {
-            reuse_row::<L, T, H>(grid, pops, st, hook, scratch, plane, y, z)
+            reuse_row::<L, T, H>(grid, pops, st, at, y, z)
         }
     }
 }
@@ -623,14 +642,11 @@ pub(crate) unsafe fn stage_or_reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 /// # Safety
 /// As [`stage_row`]; the plane's record is current ([`Staging::begin_plane`] said so).
 #[inline]
-#[allow(clippy::too_many_arguments)]
 unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     pops: Pops<'_, T>,
     st: &Staging<'_>,
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
+    mut at: HookAt<'_, L, T, H>,
     y: usize,
     z: usize,
 ) {
@@ -663,19 +679,22 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             rho
         };
         last = (id, rho);
-        let wall = WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE);
+        let open = OpenGroup {
+            node,
+            body: g.body,
+            rho,
+            wall: WallAt::new(&st.bodies[g.body as usize], node, dims, H::ACTIVE),
+        };
         let links = &mut rec.links[g.start as usize..g.end as usize];
         for (l, v) in links.iter_mut().zip(bounced.iter_mut()) {
             let i = l.dir as usize;
             l.f_out = column(L::OPP[i]);
             // SAFETY: as in `stage_row`.
-            *v = unsafe { bounce_link::<L, T>(pops, &wall, rho, i, l.f_out, l.slot) };
+            *v = unsafe { bounce_link::<L, T>(pops, &open.wall, rho, i, l.f_out, l.slot) };
         }
         rec.groups[gi].rho = rho;
         let links = &rec.links[g.start as usize..g.end as usize];
-        hand_over(
-            hook, scratch, plane, st, &wall, &bounced, node, g.body, rho, links,
-        );
+        hand_over(&mut at, st, &open, &bounced, links);
     }
 }
 
@@ -686,15 +705,12 @@ unsafe fn reuse_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
 /// pull) or writes its nodes' populations; `near_rho` of the row and the record of plane
 /// z ([`Staging::begin_plane`] called for this pass) are this task's.
 #[inline]
-#[allow(clippy::too_many_arguments)]
 unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
     grid: &Grid,
     pops: Pops<'_, T>,
     owner: &[u32],
     st: &Staging<'_>,
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
+    mut at: HookAt<'_, L, T, H>,
     y: usize,
     z: usize,
 ) {
@@ -725,9 +741,13 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
         // SAFETY: node `id` belongs to this task's row.
         unsafe { st.near_rho.write(id, rho) };
         let node = [x, y, z];
-        // The open group: its body, wall and first link.
-        let mut b = FLUID;
-        let mut wall = WallAt::new(&BodyMotion::STATIC, node, dims, false);
+        // The open group and its first link.
+        let mut open = OpenGroup {
+            node,
+            body: FLUID,
+            rho,
+            wall: WallAt::new(&BodyMotion::STATIC, node, dims, false),
+        };
         let mut first = rec.links.len();
         while m != 0 {
             let i = m.trailing_zeros() as usize;
@@ -735,30 +755,26 @@ unsafe fn stage_row<L: Lattice, T: Real, H: LinkHook<L, T>>(
             let xs = Grid::wrap(x, -L::E[i][0], grid.nx);
             let si = rows[i] + xs;
             let owner_i = owner[si - i * n];
-            if owner_i != b {
-                if b != FLUID {
-                    close_group(
-                        rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
-                    );
+            if owner_i != open.body {
+                if open.body != FLUID {
+                    close_group(rec, &mut at, st, &open, &bounced, first);
                 }
-                b = owner_i;
-                wall = WallAt::new(&st.bodies[b as usize], node, dims, H::ACTIVE);
+                open.body = owner_i;
+                open.wall = WallAt::new(&st.bodies[owner_i as usize], node, dims, H::ACTIVE);
                 first = rec.links.len();
             }
             let f_out = column(L::OPP[i]);
             // SAFETY: slot (i, s) of solid node s is written by this link alone and
             // pulled by node `id` alone.
             bounced[rec.links.len() - first] =
-                unsafe { bounce_link::<L, T>(pops, &wall, rho, i, f_out, si as u32) };
+                unsafe { bounce_link::<L, T>(pops, &open.wall, rho, i, f_out, si as u32) };
             rec.links.push(Relink {
                 slot: si as u32,
                 dir: i as u32,
                 f_out,
             });
         }
-        close_group(
-            rec, hook, scratch, plane, st, &wall, &bounced, node, b, rho, first,
-        );
+        close_group(rec, &mut at, st, &open, &bounced, first);
     }
     rec.rows[y] = (start, rec.groups.len() as u32);
 }
@@ -797,72 +813,49 @@ fn node_density<L: Lattice>(column: impl Fn(usize) -> f64) -> f64 {
     (s[0] + s[1]) + (s[2] + s[3])
 }
 
-/// Records the group of links `first..` of node `node` towards body `b` and hands it to
-/// the hook.
+/// Records the open group, its links `first..` (the values that come back in
+/// `bounced`), and hands it to the hook.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn close_group<L: Lattice, T: Real, H: LinkHook<L, T>>(
     rec: &mut LinkPlane,
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
+    at: &mut HookAt<'_, L, T, H>,
     st: &Staging<'_>,
-    wall: &WallAt,
+    open: &OpenGroup,
     bounced: &[f64; Q_MAX],
-    node: [usize; 3],
-    b: u32,
-    rho: f64,
     first: usize,
 ) {
     let end = rec.links.len();
     rec.groups.push(NodeLinks {
-        node: node.map(|c| c as u16),
-        body: b,
-        rho,
+        node: open.node.map(|c| c as u16),
+        body: open.body,
+        rho: open.rho,
         start: first as u32,
         end: end as u32,
     });
-    hand_over(
-        hook,
-        scratch,
-        plane,
-        st,
-        wall,
-        bounced,
-        node,
-        b,
-        rho,
-        &rec.links[first..end],
-    );
+    hand_over(at, st, open, bounced, &rec.links[first..end]);
 }
 
-/// Hands the group of `links` (node `node`, body `b`, the values that come back in
-/// `bounced`) to the hook.
+/// Hands the group `open` of `links` (the values that come back in `bounced`) to the
+/// hook.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn hand_over<L: Lattice, T: Real, H: LinkHook<L, T>>(
-    hook: &H,
-    scratch: &mut H::Scratch,
-    plane: &mut H::Plane,
+    at: &mut HookAt<'_, L, T, H>,
     st: &Staging<'_>,
-    wall: &WallAt,
+    open: &OpenGroup,
     bounced: &[f64; Q_MAX],
-    node: [usize; 3],
-    b: u32,
-    rho: f64,
     links: &[Relink],
 ) {
     if H::ACTIVE {
-        hook.group(
-            scratch,
-            plane,
+        at.hook.group(
+            at.scratch,
+            at.plane,
             &LinkGroup {
-                node,
-                body: b,
-                rho,
-                lever: wall.lever,
-                wall_velocity: wall.velocity,
-                omega: st.bodies[b as usize].omega,
+                node: open.node,
+                body: open.body,
+                rho: open.rho,
+                lever: open.wall.lever,
+                wall_velocity: open.wall.velocity,
+                omega: st.bodies[open.body as usize].omega,
                 links,
                 bounced: &bounced[..links.len()],
                 gas: st.gas,
