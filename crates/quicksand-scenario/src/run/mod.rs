@@ -326,14 +326,59 @@ fn epoch_s() -> f64 {
         .unwrap_or(0.0)
 }
 
+/// The commit checked out in the working directory's repository, abbreviated to 7 hex
+/// digits (as `git rev-parse --short HEAD` usually prints it), or "unknown": read from
+/// the repository's files (`HEAD`, the branch's ref or `packed-refs`; a worktree's
+/// `.git` file and `commondir` followed), once per process. Not by running `git`: a
+/// child process holds a copy of every open file of its parent until it executes, the
+/// run-directory locks included (`lock`), so a run that released its directory's lock
+/// while another thread spawned `git` could find the directory still locked when it took
+/// the lock again at once (seen with the runs of many tests in one process, session 32).
 fn git_revision() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "--short", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".into())
+    static REVISION: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    REVISION
+        .get_or_init(|| head_commit().unwrap_or_else(|| "unknown".into()))
+        .clone()
+}
+
+/// [`git_revision`]'s lookup: the full hash of HEAD, cut to 7 digits.
+fn head_commit() -> Option<String> {
+    let cwd = std::env::current_dir().ok()?;
+    let dot_git = cwd
+        .ancestors()
+        .map(|d| d.join(".git"))
+        .find(|p| p.exists())?;
+    let git_dir = if dot_git.is_file() {
+        let text = std::fs::read_to_string(&dot_git).ok()?;
+        let target = text.trim().strip_prefix("gitdir:")?.trim();
+        dot_git.parent()?.join(target)
+    } else {
+        dot_git
+    };
+    let common = match std::fs::read_to_string(git_dir.join("commondir")) {
+        Ok(c) => git_dir.join(c.trim()),
+        Err(_) => git_dir.clone(),
+    };
+    let head = std::fs::read_to_string(git_dir.join("HEAD")).ok()?;
+    let hash = match head.trim().strip_prefix("ref:") {
+        None => head.trim().to_string(),
+        Some(name) => {
+            let name = name.trim();
+            [&git_dir, &common]
+                .iter()
+                .find_map(|d| std::fs::read_to_string(d.join(name)).ok())
+                .map(|h| h.trim().to_string())
+                .or_else(|| {
+                    let packed = std::fs::read_to_string(common.join("packed-refs")).ok()?;
+                    packed.lines().find_map(|l| {
+                        let (h, n) = l.split_once(' ')?;
+                        (n.trim() == name).then(|| h.to_string())
+                    })
+                })?
+        }
+    };
+    let ok = hash.len() >= 7 && hash.bytes().all(|b| b.is_ascii_hexdigit());
+    ok.then(|| hash[..7].to_string())
 }
 
 fn host() -> String {
@@ -415,4 +460,25 @@ fn write_vtk<L: Lattice, T: Real>(
 pub fn default_out(name: &str, out: Option<&Path>) -> PathBuf {
     out.map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("runs").join(name))
+}
+
+#[cfg(test)]
+mod tests {
+    /// Read from the repository's files, HEAD's commit is the one `git` names (when this
+    /// test runs inside a checkout with `git` installed, as the repository's CI does; no
+    /// test of this binary holds a run-directory lock, so spawning `git` here is safe).
+    #[test]
+    fn head_commit_is_the_one_git_names() {
+        let Ok(out) = std::process::Command::new("git")
+            .args(["rev-parse", "HEAD"])
+            .output()
+        else {
+            return;
+        };
+        if !out.status.success() {
+            return;
+        }
+        let full = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        assert_eq!(super::head_commit().as_deref(), Some(&full[..7]));
+    }
 }
