@@ -38,15 +38,9 @@ fn hold_lock(dir: &Path) -> File {
         .truncate(false)
         .open(dir.join(LOCK_FILE))
         .unwrap();
-    // A run's lock can outlive the run by a moment: a child process forked by another
-    // test's run (run.json's `git rev-parse`) shares every open file description of the
-    // parent until it execs, this one's lock file included. Retry briefly.
-    let mut tries = 0;
-    while let Err(e) = f.try_lock() {
-        tries += 1;
-        assert!(tries < 500, "nobody else holds it: {e:?}");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    // The run that stopped released it: no run spawns a child process any more (one
+    // that did held a copy of the lock's open file until it executed: `run::lock`).
+    f.try_lock().expect("nobody else holds it");
     f.set_len(0).unwrap();
     f.write_all(b"pid 4242 on elsewhere\n").unwrap();
     f

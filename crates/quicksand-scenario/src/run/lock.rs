@@ -11,6 +11,14 @@
 //! host of the process that holds the lock, for the refusal's message only. It is never
 //! deleted: deleting it while another process has it open would let two processes hold
 //! locks on two different files of the same name.
+//!
+//! A child process holds a copy of every open file of its parent from the fork until it
+//! executes its program (close-on-exec closes it only then), this lock's file included:
+//! while any thread of the process spawns one, a lock just released is still held, and
+//! taking it again at once fails. So the runs spawn nothing (`git_revision` reads the
+//! repository's files); a process that releases and re-takes a directory's lock while
+//! it spawns children (tests of the command line run it as a child: they hold no lock
+//! themselves) would have to wait for them.
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{ErrorKind, Read, Write};
