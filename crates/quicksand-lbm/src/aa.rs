@@ -25,7 +25,7 @@
 use rayon::prelude::*;
 
 use crate::collision::node::Chunk;
-use crate::collision::vector::{self, ChunkIo, Isa};
+use crate::collision::vector::{self, ChunkIo, Isa, Store};
 use crate::collision::Rates;
 use crate::equilibrium::feq;
 use crate::error::LbmError;
@@ -376,6 +376,7 @@ impl Kernel<'_> {
                                 center: base + x0,
                                 g: self.g,
                             }),
+                            store: Store::Plain,
                         },
                     )
                 };

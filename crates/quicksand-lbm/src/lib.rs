@@ -36,6 +36,20 @@ pub fn set_vector_kernels(on: bool) {
     collision::vector::ENABLED.store(on, std::sync::atomic::Ordering::Relaxed);
 }
 
+/// Streaming (non-temporal) stores in the f64 two-grid pull on AVX-512: `None` (the
+/// default) where the two population grids exceed twice the last-level cache, `Some(true)`
+/// wherever the kernel can (grids whose node count is a multiple of 8), `Some(false)`
+/// never. The same bits either way (`tests/vector_kernels.rs`); process-wide, for tests
+/// and comparisons.
+pub fn set_streaming_stores(mode: Option<bool>) {
+    let v = match mode {
+        None => 0,
+        Some(true) => 1,
+        Some(false) => 2,
+    };
+    collision::vector::STREAMING.store(v, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Whether steps use vector kernels now (enabled and supported by this CPU).
 pub fn vector_kernels() -> bool {
     collision::vector::isa() != collision::vector::Isa::Portable

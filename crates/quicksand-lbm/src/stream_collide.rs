@@ -22,7 +22,7 @@ use crate::boundary::bounce_back::{
 use crate::boundary::FLUID;
 use crate::clock;
 use crate::collision::node::{collide, Chunk};
-use crate::collision::vector::{self, ChunkIo, Isa};
+use crate::collision::vector::{self, ChunkIo, Isa, Store};
 use crate::collision::Rates;
 use crate::grid::Grid;
 use crate::lattice::{Lattice, Q_MAX};
@@ -347,6 +347,7 @@ impl<R: Fn(usize, usize, usize) -> usize> RowEnds<'_, R> {
                         center,
                         g: self.g,
                     }),
+                    store: Store::Plain,
                 },
             )
         };
@@ -453,6 +454,14 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             inp.psi.len()
         ));
     }
+    // Streaming stores for the f64 kernel's aligned chunks (`vector::Store`), where
+    // every population's row has the same phase (n a multiple of W): then an aligned
+    // chunk (by `phase`, of the addresses) fills one 64-byte line in each population.
+    #[cfg(target_arch = "x86_64")]
+    let streams = T::BYTES == 8
+        && isa == Isa::Avx512
+        && n.is_multiple_of(W)
+        && vector::streams(2 * L::Q * n * T::BYTES);
     for (x0, mask) in chunks(phase, nx) {
         for i in 0..L::Q {
             src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
@@ -482,7 +491,20 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             // `dst`). A masked store (`vmaskmov`) costs ~9 % of a plain copy of the
             // streams on Zen 3 (session 22); the whole store, +12 % MLUPS on one and
             // two threads (session 23, f32).
-            let store = if solid == 0 { FULL } else { mask };
+            // Only the aligned chunks (the head's and the tail's are never aligned: the
+            // tail ends at nx − 1 past the last aligned one, the head starts at 1 before
+            // the first) own whole lines; beside streamed lines the head and the tail
+            // store their own lanes alone.
+            let how = match (streams, (phase + x0).is_multiple_of(W)) {
+                (false, _) => Store::Plain,
+                (true, true) => Store::Stream,
+                (true, false) => Store::Lanes,
+            };
+            let lanes = if solid == 0 && how == Store::Plain {
+                FULL
+            } else {
+                mask
+            };
             // Straight from `src` through the registers into `dst`.
             let mut psi_at = [0usize; Q_MAX];
             if SC {
@@ -503,13 +525,14 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                         dst_of: |i| base + x0 + i * n,
                         accel: inp.accel,
                         rates: &inp.rates,
-                        mask: store,
+                        mask: lanes,
                         sc: SC.then_some(vector::ShanChenRows {
                             psi: inp.psi,
                             at: &psi_at,
                             center: base + x0,
                             g: inp.g,
                         }),
+                        store: how,
                     },
                 )
             };
@@ -579,6 +602,13 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     }
     // The vector path's ends: `vector_ends`, after the row.
     if isa != Isa::Portable {
+        #[cfg(target_arch = "x86_64")]
+        if streams {
+            // Streaming stores are weakly ordered: fenced here, before the task's end
+            // hands `dst` over (other tasks' neighbours, the next step's `src`).
+            // SAFETY: SSE, which every x86-64 CPU has.
+            unsafe { std::arch::x86_64::_mm_sfence() };
+        }
         return;
     }
     if flagged {

@@ -2,7 +2,8 @@
 //! portable kernels give the same populations, bit for bit (every non-zero value; see
 //! `collision/vector.rs`), over whole steps of a Shan–Chen fluid with a moving solid body, a second body across the
 //! periodic x boundary (solid row ends), a body force and rows whose lengths put the
-//! head and tail chunks at every offset — so the vector path can be trusted wherever the
+//! head and tail chunks at every offset (and, with n a multiple of 8, the f64 pull's
+//! streaming stores) — so the vector path can be trusted wherever the
 //! portable one was verified. Where the CPU has neither, both runs take the portable
 //! path and the test checks only determinism.
 
@@ -98,6 +99,14 @@ fn vector_and_portable_kernels_agree_bit_for_bit() {
         same::<D3Q15, f64>(nx, Forcing::Guo);
         same::<D3Q15, f32>(nx, Forcing::Guo);
     }
+    // n = 99 nx a multiple of 8, streaming forced (these grids are far smaller than a
+    // cache): the f64 pull streams its aligned chunks on AVX-512 (`vector::Store`), its
+    // head and tail storing lane by lane.
+    quicksand_lbm::set_streaming_stores(Some(true));
+    for nx in [16, 24, 32] {
+        same::<D3Q15, f64>(nx, Forcing::Guo);
+    }
+    quicksand_lbm::set_streaming_stores(None);
     same::<D3Q15, f64>(19, Forcing::Shift);
     same::<D3Q15, f64>(19, Forcing::Edm);
     same::<D3Q19, f64>(23, Forcing::Guo);

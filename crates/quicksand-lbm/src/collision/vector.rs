@@ -28,6 +28,26 @@ use crate::stream_collide::Pops;
 /// Whether the vector kernels may be used (see [`crate::set_vector_kernels`]).
 pub(crate) static ENABLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
 
+/// Streaming stores in the f64 pull ([`Store`]): 0 where they pay ([`streams`]), 1 always,
+/// 2 never (see [`crate::set_streaming_stores`]).
+pub(crate) static STREAMING: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Whether the f64 pull streams its aligned chunks into grids of `bytes` (both grids
+/// together): by default where they exceed twice the last-level cache, so that the lines
+/// written would have left the cache before the next step reads them anyway. Smaller,
+/// they partly stay there, and streaming them out costs: `bench coupled --packed` (f64,
+/// 36 × 36 × 150, 47 MB in both grids, 1.4 × the 32 MiB L3 of session 33's machine) ran
+/// its fluid kernel in 6.1 instead of 4.8 ms with streaming (median of 8), and `bench
+/// lbm` at 48³ (27 MB) gained nothing (1.03 ×); at 64³ (63 MB) 1.24 ×, 80³ 1.37 ×, 100³
+/// 1.17–1.31 ×. Without a known cache size, no streaming.
+pub(crate) fn streams(bytes: usize) -> bool {
+    match STREAMING.load(std::sync::atomic::Ordering::Relaxed) {
+        1 => true,
+        2 => false,
+        _ => crate::memory::last_level_cache_bytes().is_some_and(|c| bytes > 2 * c),
+    }
+}
+
 /// Lanes of a chunk (nodes collided together; AVX2 takes them in two halves).
 pub(crate) const LANES: usize = 8;
 
@@ -123,6 +143,14 @@ pub(crate) trait Vector: Arith {
     /// Stores the lanes of `mask` at `dst` as `T` (f32: rounded to nearest, as `as f32`);
     /// `dst..dst + LANES` writable where `mask` has a bit.
     unsafe fn store<T: Real>(dst: *mut T, v: Self, mask: u8);
+    /// Stores every lane at `dst` as `T`, with a streaming (non-temporal) store where the
+    /// register fills a cache line (AVX-512, f64: [`Store::Stream`]); else as `store`.
+    /// `dst` 64-byte aligned.
+    #[inline(always)]
+    unsafe fn stream<T: Real>(dst: *mut T, v: Self) {
+        // SAFETY: as `store`, by the caller.
+        unsafe { Self::store(dst, v, 0xff) }
+    }
     /// Writes the lanes to `out[..LANES]`.
     fn spill(self, out: &mut [f64]);
     /// Leaves the values as they are, but through one empty `asm!` that takes and gives
@@ -198,13 +226,10 @@ simple_ops!(arith __m256d, false, _mm256_set1_pd, _mm256_add_pd, _mm256_sub_pd, 
 #[cfg(target_arch = "x86_64")]
 simple_ops!(arith __m256, true, |x: f64| _mm256_set1_ps(x as f32), _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps);
 
-/// Streaming (non-temporal) stores are not used: they made the step slower on the
-/// AVX-512 machine at every size measured, D3Q15: one core, f64, 27 vs 35 MLUPS at 100³
-/// (the populations fit the 480 MiB L3) and 31 vs 50 MLUPS at 170³ (1.2 GB, the paper's
-/// lattice size); two cores without the prefetchw, 50 vs 92 MLUPS in f64 and 24 vs 127
-/// in f32 (half-line streaming stores). lbmpy gains from them (126 → 166 MLUPS f64,
-/// `benches/lbmpy_compare.sh`) with rows padded to whole aligned lines, which this
-/// layout lacks.
+/// Streaming (non-temporal) stores: the f64 pull's aligned chunks only ([`Store`]). On
+/// an earlier AVX-512 machine, streaming stores as first tried made the step slower at
+/// every size measured (D3Q15, one core, f64: 27 vs 35 MLUPS at 100³,
+/// 31 vs 50 at 170³; two cores, f32 with half-line streaming stores: 24 vs 127).
 #[cfg(target_arch = "x86_64")]
 impl Vector for __m512d {
     const LANES: usize = 8;
@@ -254,6 +279,17 @@ impl Vector for __m512d {
                 _mm512_mask_storeu_pd(dst.cast::<f64>(), mask, v);
             } else {
                 _mm256_mask_storeu_ps(dst.cast::<f32>(), mask, _mm512_cvtpd_ps(v));
+            }
+        }
+    }
+    #[inline(always)]
+    unsafe fn stream<T: Real>(dst: *mut T, v: Self) {
+        unsafe {
+            if T::BYTES == 8 {
+                debug_assert!((dst as usize).is_multiple_of(64));
+                _mm512_stream_pd(dst.cast::<f64>(), v);
+            } else {
+                _mm256_storeu_ps(dst.cast::<f32>(), _mm512_cvtpd_ps(v));
             }
         }
     }
@@ -440,6 +476,31 @@ pub(crate) struct ChunkIo<'a, 'b, T, D> {
     /// Lanes stored.
     pub mask: u8,
     pub sc: Option<ShanChenRows<'b>>,
+    /// How the lanes are stored.
+    pub store: Store,
+}
+
+/// How [`chunk`] stores its lanes. A streaming (non-temporal) store writes a whole cache
+/// line without reading it first — a third less memory traffic in the two-grid pull —
+/// but pays only where no ordinary store touches a streamed line around the same time.
+/// With the pull's head and tail chunks storing whole vectors across the first and last
+/// aligned chunk's lines (`Store::Plain`, as without streaming), the streaming f64 pull
+/// ran 0.75–0.86 × as fast as the plain one; with those chunks' lanes stored one by one
+/// (`Store::Lanes`), 1.14–1.35 × (session 33: `bench lbm` D3Q15 100³, two threads,
+/// paired runs on the Zen 5 machine). The f32 pull gained nothing (0.96 ×: its kernel
+/// is bound by its f64 arithmetic, not by memory), so only the f64 kernel streams.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Store {
+    /// Vector stores of the mask's lanes, each chunk prefetching its lines ahead for
+    /// writing.
+    Plain,
+    /// The chunk's destination lines are whole and its own (f64, eight lanes, AVX-512,
+    /// 64-byte aligned): streaming stores when every lane is stored, else masked vector
+    /// stores; no prefetch for writing (it would read a line that a later chunk streams).
+    Stream,
+    /// Lane by lane (scalar stores of the mask's lanes only), no prefetch: a row's head
+    /// and tail chunks, whose vectors would overlap streamed lines.
+    Lanes,
 }
 
 /// The fast path's whole work for a chunk of [`LANES`] nodes, in registers: loads,
@@ -456,6 +517,7 @@ pub(crate) unsafe fn chunk<L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) 
     io: ChunkIo<'_, '_, T, D>,
 ) -> ChunkMoments {
     debug_assert!(ranges_in(io.src_at[..L::Q].iter().copied(), io.src.len()));
+    debug_assert!(io.store == Store::Plain || (T::BYTES == 8 && isa == Isa::Avx512));
     if let Some(sc) = io.sc {
         debug_assert!(ranges_in(
             sc.at[1..L::Q].iter().copied().chain([sc.center]),
@@ -674,6 +736,26 @@ unsafe fn body<V: Vector, L: Lattice, T: Real, const FORCING: u8, D: Fn(usize) -
         });
         let force = sc_force::<V, L, T, D>(io, lane0);
         let out = collide_regs::<V, L, FORCING>(&mut v, force, io.accel, io.rates);
+        if io.store != Store::Plain {
+            let whole = io.store == Store::Stream && V::LANES == LANES && mask == 0xff;
+            let mut spilled = [0.0f64; LANES];
+            unrolled!(i in 0..L::Q => {
+                let d = io.dst.add((io.dst_of)(i) + lane0);
+                if whole {
+                    V::stream(d, v[i]);
+                } else if io.store == Store::Stream {
+                    V::store(d, v[i], mask);
+                } else {
+                    v[i].spill(&mut spilled);
+                    for (l, &x) in spilled[..V::LANES].iter().enumerate() {
+                        if mask & (1 << l) != 0 {
+                            d.add(l).write(T::from_f64(x));
+                        }
+                    }
+                }
+            });
+            return out;
+        }
         unrolled!(i in 0..L::Q => {
             let d = (io.dst_of)(i) + lane0;
             V::store(io.dst.add(d), v[i], mask);
