@@ -21,8 +21,9 @@ pub(crate) fn node_vec<T: Clone>(len: usize, value: T) -> Vec<T> {
     v
 }
 
-/// The size of the largest CPU cache of cpu 0 in bytes (Linux: `/sys/devices/system/cpu/
-/// cpu0/cache/index*/size`, the highest level), read once; `None` where not found.
+/// The size in bytes of cpu 0's last-level cache (Linux: the highest `level` among
+/// `/sys/devices/system/cpu/cpu0/cache/index*`), read once; `None` where not found. One
+/// cache's size: where the cores share several (chiplets), the total is larger.
 pub(crate) fn last_level_cache_bytes() -> Option<usize> {
     static BYTES: std::sync::OnceLock<Option<usize>> = std::sync::OnceLock::new();
     *BYTES.get_or_init(read_last_level_cache)
