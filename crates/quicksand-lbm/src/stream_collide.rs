@@ -372,6 +372,14 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     let isa = vector::isa();
     // The vector rows leave their ends to `vector_ends`, a few rows at a time.
     let batch_ends = isa != Isa::Portable && grid.nx >= W + 2;
+    // Streaming stores for the f64 kernel's aligned chunks (`vector::Store`), where
+    // every population's row has the same phase (n a multiple of W): then an aligned
+    // chunk (by `phase`, of the addresses) fills one 64-byte line in each population.
+    let streams = cfg!(target_arch = "x86_64")
+        && T::BYTES == 8
+        && isa == Isa::Avx512
+        && grid.n().is_multiple_of(W)
+        && vector::streams(2 * L::Q * grid.n() * T::BYTES);
     (0..grid.nz).into_par_iter().for_each(|z| {
         let mut staged = 0u64;
         let mut y0 = 0;
@@ -386,7 +394,7 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 }
             }
             // SAFETY: row (y, z) of `dst` and of the moments is written only by this task.
-            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, isa, y, z) };
+            unsafe { row::<L, T, FORCING, SC>(inp, out, moments, isa, streams, y, z) };
             if batch_ends && ends_batch_closes(y0, y, grid.ny) {
                 // SAFETY: as `row`, for rows y0 ..= y.
                 #[cfg(target_arch = "x86_64")]
@@ -396,25 +404,36 @@ pub(crate) fn step<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
                 y0 = y + 1;
             }
         }
+        #[cfg(target_arch = "x86_64")]
+        if streams {
+            // Streaming stores are weakly ordered: fenced here, before the task's end
+            // hands `dst` over (other tasks' neighbours, the next step's `src`).
+            // SAFETY: SSE, which every x86-64 CPU has.
+            unsafe { std::arch::x86_64::_mm_sfence() };
+        }
         if let Some(rs) = restaging {
             rs.add_busy(staged);
         }
     });
 }
 
+/// `streams`: the f64 vector kernel's aligned chunks stream (`vector::Store`).
+///
 /// # Safety
-/// Writes only row (y, z) of `out` and of the moments.
+/// Writes only row (y, z) of `out` and of the moments; the caller fences the streamed
+/// stores before `out` is read.
 #[inline(always)]
 unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     inp: &StepInput<'_, T>,
     out: SyncPtr<T>,
     moments: Option<&Moments<'_>>,
     isa: Isa,
+    streams: bool,
     y: usize,
     z: usize,
 ) {
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = isa;
+    let _ = (isa, streams);
     let grid = &inp.grid;
     let nx = grid.nx;
     let base = grid.idx(0, y, z);
@@ -454,14 +473,6 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
             inp.psi.len()
         ));
     }
-    // Streaming stores for the f64 kernel's aligned chunks (`vector::Store`), where
-    // every population's row has the same phase (n a multiple of W): then an aligned
-    // chunk (by `phase`, of the addresses) fills one 64-byte line in each population.
-    #[cfg(target_arch = "x86_64")]
-    let streams = T::BYTES == 8
-        && isa == Isa::Avx512
-        && n.is_multiple_of(W)
-        && vector::streams(2 * L::Q * n * T::BYTES);
     for (x0, mask) in chunks(phase, nx) {
         for i in 0..L::Q {
             src_at[i] = ((src_row[i] + x0) as isize - L::E[i][0] as isize) as usize;
@@ -602,13 +613,6 @@ unsafe fn row<L: Lattice, T: Real, const FORCING: u8, const SC: bool>(
     }
     // The vector path's ends: `vector_ends`, after the row.
     if isa != Isa::Portable {
-        #[cfg(target_arch = "x86_64")]
-        if streams {
-            // Streaming stores are weakly ordered: fenced here, before the task's end
-            // hands `dst` over (other tasks' neighbours, the next step's `src`).
-            // SAFETY: SSE, which every x86-64 CPU has.
-            unsafe { std::arch::x86_64::_mm_sfence() };
-        }
         return;
     }
     if flagged {

@@ -289,7 +289,7 @@ impl Vector for __m512d {
                 debug_assert!((dst as usize).is_multiple_of(64));
                 _mm512_stream_pd(dst.cast::<f64>(), v);
             } else {
-                _mm256_storeu_ps(dst.cast::<f32>(), _mm512_cvtpd_ps(v));
+                Self::store(dst, v, 0xff);
             }
         }
     }
